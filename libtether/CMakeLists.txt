@@ -1,0 +1,7 @@
+add_library(tether_core STATIC
+  src/kepler.cpp
+)
+add_library(tether::core ALIAS tether_core)
+target_include_directories(tether_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(tether_core PUBLIC cxx_std_20)
+target_link_libraries(tether_core PUBLIC Eigen3::Eigen Boost::headers)

@@ -1,0 +1,124 @@
+#pragma once
+// Integration driver: adaptive Dormand-Prince 5(4) with dense output (the default), or
+// Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, over any tether::System.
+//
+// Error control is Odeint's per component: |err_i| <= atol + rtol (|x_i| + dt |dx_i/dt|).
+// A step failure or a non-finite state raises IntegrationError naming the time and the cause.
+#include <boost/numeric/odeint.hpp>
+#include <boost/numeric/odeint/external/eigen/eigen.hpp>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "tether/system.hpp"
+
+namespace tether {
+
+enum class StepperKind { dopri5, rkf78 };
+
+struct IntegratorSettings {
+  double rtol = 1e-10;         // relative tolerance [-]
+  double atol = 1e-10;         // absolute tolerance [state units]
+  double max_step = 0.0;       // largest step [s]; 0 means unbounded
+  double initial_step = 1e-2;  // first trial step [s]
+  StepperKind stepper = StepperKind::dopri5;
+};
+
+class IntegrationError : public std::runtime_error {
+ public:
+  IntegrationError(double t, const std::string& cause)
+      : std::runtime_error("integration stopped at t = " + std::to_string(t) + " s: " + cause), time_(t) {}
+  double time() const { return time_; }
+
+ private:
+  double time_;
+};
+
+namespace odeint = boost::numeric::odeint;
+using Dopri5 = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
+using Rkf78 = odeint::runge_kutta_fehlberg78<State, double, State, double, odeint::vector_space_algebra>;
+
+inline double max_step_or_inf(const IntegratorSettings& s) {
+  return s.max_step > 0.0 ? s.max_step : std::numeric_limits<double>::max();
+}
+
+// Adaptive stepping with dense output: the building block of observers and events.
+template <System S>
+class DenseIntegrator {
+ public:
+  DenseIntegrator(const S& system, const IntegratorSettings& settings)
+      : system_(system),
+        stepper_(odeint::make_dense_output(settings.atol, settings.rtol, max_step_or_inf(settings), Dopri5())),
+        initial_step_(settings.initial_step) {}
+
+  void initialize(const State& x, double t) { stepper_.initialize(x, t, initial_step_); }
+
+  // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
+  void step() {
+    try {
+      stepper_.do_step(std::cref(system_));
+    } catch (const odeint::odeint_error& e) {
+      throw IntegrationError(stepper_.current_time(), std::string("step size control failed (") + e.what() + ")");
+    } catch (const std::domain_error& e) {
+      throw IntegrationError(stepper_.current_time(), e.what());
+    }
+    if (!stepper_.current_state().allFinite()) {
+      throw IntegrationError(stepper_.current_time(), "state became non-finite (NaN or Inf)");
+    }
+  }
+
+  double previous_time() const { return stepper_.previous_time(); }
+  double current_time() const { return stepper_.current_time(); }
+  const State& current_state() const { return stepper_.current_state(); }
+  const State& previous_state() const { return stepper_.previous_state(); }
+  // Interpolated state at t in [previous_time(), current_time()].
+  void state_at(double t, State& out) const { stepper_.calc_state(t, out); }
+  const S& system() const { return system_; }
+
+ private:
+  S system_;
+  odeint::dense_output_runge_kutta<odeint::controlled_runge_kutta<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag>
+      stepper_;
+  double initial_step_;
+};
+
+// Integrates from (x0, t0) to t_end and calls observe(t, x) at t0, t0 + dt, ... <= t_end.
+// observe may return false to stop early. Returns the final observed state.
+template <System S, class Observer>
+State integrate_observed(const S& system, const State& x0, double t0, double t_end, double dt,
+                         const IntegratorSettings& settings, Observer&& observe) {
+  if (!(dt > 0.0)) throw std::invalid_argument("output interval must be positive");
+  const long count = static_cast<long>(std::floor((t_end - t0) / dt + 1e-9)) + 1;
+  State x = x0;
+  if (settings.stepper == StepperKind::dopri5) {
+    DenseIntegrator<S> integrator(system, settings);
+    integrator.initialize(x0, t0);
+    for (long k = 0; k < count; ++k) {
+      const double t = t0 + static_cast<double>(k) * dt;
+      while (integrator.current_time() < t) integrator.step();
+      if (k == 0) x = x0; else integrator.state_at(t, x);
+      if (!observe(t, static_cast<const State&>(x))) break;
+    }
+    return x;
+  }
+  auto controlled = odeint::make_controlled(settings.atol, settings.rtol, max_step_or_inf(settings), Rkf78());
+  double t = t0;
+  if (!observe(t, static_cast<const State&>(x))) return x;
+  double h = settings.initial_step;
+  for (long k = 1; k < count; ++k) {
+    const double t_next = t0 + static_cast<double>(k) * dt;
+    try {
+      odeint::integrate_adaptive(controlled, std::cref(system), x, t, t_next, std::min(h, t_next - t));
+    } catch (const odeint::odeint_error& e) {
+      throw IntegrationError(t, std::string("step size control failed (") + e.what() + ")");
+    }
+    t = t_next;
+    if (!x.allFinite()) throw IntegrationError(t, "state became non-finite (NaN or Inf)");
+    if (!observe(t, static_cast<const State&>(x))) break;
+  }
+  return x;
+}
+
+}  // namespace tether

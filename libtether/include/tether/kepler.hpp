@@ -1,0 +1,60 @@
+#pragma once
+// Two-body (Kepler) orbit utilities, SI units.
+//
+// Orbit-plane convention (physics.md §2): the inertial frame O-XYZ has X toward the
+// ascending node and Z along the orbit normal, so the orbit lies in the XY plane and the
+// argument of latitude is u = ω + ν, measured from X.
+//   r  = p / (1 + e cos ν),            p = a (1 - e²) = r_p (1 + e)
+//   ν̇  = sqrt(μ/p³) (1 + e cos ν)²
+//   ν̈  = -2 (μ/p³) e sin ν (1 + e cos ν)³
+//   v  = sqrt(μ/p) (-sin u - e sin ω, cos u + e cos ω, 0)
+// Kepler's equation M = E - e sin E is solved by Newton iteration.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace tether {
+
+using Vec3 = Eigen::Vector3d;
+
+struct CartesianState {
+  Vec3 position;  // [m]
+  Vec3 velocity;  // [m/s]
+};
+
+struct OrbitalElements {
+  double semi_major_axis;   // a [m] (negative for hyperbolic)
+  double eccentricity;      // e [-]
+  double inclination;       // i [rad], relative to the XY plane
+  double raan;              // Ω [rad]
+  double arg_perigee;       // ω [rad]; for e = 0 the node line is used (ω = 0)
+  double true_anomaly;      // ν [rad] in [0, 2π)
+  double arg_latitude;      // u = ω + ν [rad] in [0, 2π)
+};
+
+// Planar Kepler orbit with semi-latus rectum p, eccentricity e and argument of perigee ω in the XY plane.
+struct KeplerOrbit {
+  double mu;     // [m^3/s^2]
+  double p;      // semi-latus rectum [m]
+  double e;      // eccentricity [-], 0 <= e < 1
+  double omega;  // argument of perigee [rad]
+
+  static KeplerOrbit from_perigee(double mu, double perigee_radius, double e, double arg_perigee);
+
+  double radius(double nu) const;                 // r(ν) [m]
+  double nu_dot(double nu) const;                 // ν̇ [rad/s]
+  double nu_ddot(double nu) const;                // ν̈ [rad/s²]
+  double period() const;                          // 2π sqrt(a³/μ) [s]
+  double mean_motion() const;                     // sqrt(μ/a³) [rad/s]
+  CartesianState state(double nu) const;          // position and velocity at ν
+  double true_anomaly_at(double t, double nu0) const;  // ν(t) from ν(0) = ν0, via Kepler's equation
+};
+
+// Solves M = E - e sin E for the eccentric anomaly E (0 <= e < 1), to machine precision.
+double solve_kepler(double mean_anomaly, double e);
+double true_from_eccentric(double eccentric_anomaly, double e);
+double eccentric_from_true(double true_anomaly, double e);
+
+// Osculating elements of (r, v) about a body of parameter mu.
+OrbitalElements osculating_elements(const Vec3& r, const Vec3& v, double mu);
+
+}  // namespace tether

@@ -1,0 +1,35 @@
+#pragma once
+// The one interface every dynamical system in tether satisfies (architecture.md).
+//
+// A system is a small const value type, callable the Odeint way:
+//     void operator()(const State& x, State& dxdt, double t) const;
+// with `dimension()` giving the state size. Analysis algorithms (analysis/) take any
+// type satisfying `System`; they use `jacobian(x, t)` when the type provides one
+// (`HasJacobian`) and a finite-difference tangent otherwise, and `section(x, t)` when
+// the type has a natural Poincaré section (`HasSection`, perigee passage for the
+// tether models): a smooth scalar whose upward zero crossings are the section events.
+#include <Eigen/Core>
+#include <concepts>
+
+namespace tether {
+
+using State = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
+
+template <class S>
+concept System = requires(const S& s, const State& x, State& dxdt, double t) {
+  { s.dimension() } -> std::convertible_to<Eigen::Index>;
+  s(x, dxdt, t);
+};
+
+template <class S>
+concept HasJacobian = System<S> && requires(const S& s, const State& x, double t) {
+  { s.jacobian(x, t) } -> std::convertible_to<Matrix>;
+};
+
+template <class S>
+concept HasSection = System<S> && requires(const S& s, const State& x, double t) {
+  { s.section(x, t) } -> std::convertible_to<double>;
+};
+
+}  // namespace tether

@@ -1,0 +1,19 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(tether_catch_main OBJECT catch_main.cpp)
+target_link_libraries(tether_catch_main PUBLIC Catch2::Catch2)
+
+# tether_test_suite(NAME src...): one Catch2 executable; tests tagged [slow] get the ctest
+# label "slow" and are left out of the default run (ctest -LE slow).
+function(tether_test_suite name)
+  add_executable(${name} ${ARGN} $<TARGET_OBJECTS:tether_catch_main>)
+  target_link_libraries(${name} PRIVATE tether::analysis Catch2::Catch2)
+  target_compile_definitions(${name} PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} TEST_SPEC "~[slow]" PROPERTIES LABELS fast)
+  catch_discover_tests(${name} TEST_SPEC "[slow]" PROPERTIES LABELS slow)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(environment)
+add_subdirectory(analysis)

@@ -1,0 +1,3 @@
+tether_test_suite(test_core
+  test_kepler.cpp
+)
