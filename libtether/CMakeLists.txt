@@ -1,5 +1,8 @@
 add_library(tether_core STATIC
+  src/case.cpp
+  src/full_model.cpp
   src/kepler.cpp
+  src/reduced_model.cpp
 )
 add_library(tether::core ALIAS tether_core)
 target_include_directories(tether_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

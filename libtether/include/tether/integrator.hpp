@@ -67,6 +67,10 @@ class DenseIntegrator {
     if (!stepper_.current_state().allFinite()) {
       throw IntegrationError(stepper_.current_time(), "state became non-finite (NaN or Inf)");
     }
+    if constexpr (HasStateCheck<S>) {
+      const std::string problem = system_.check_state(stepper_.current_state(), stepper_.current_time());
+      if (!problem.empty()) throw IntegrationError(stepper_.current_time(), problem);
+    }
   }
 
   double previous_time() const { return stepper_.previous_time(); }
@@ -116,6 +120,10 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
     t = t_next;
     if (!x.allFinite()) throw IntegrationError(t, "state became non-finite (NaN or Inf)");
+    if constexpr (HasStateCheck<S>) {
+      const std::string problem = system.check_state(x, t);
+      if (!problem.empty()) throw IntegrationError(t, problem);
+    }
     if (!observe(t, static_cast<const State&>(x))) break;
   }
   return x;

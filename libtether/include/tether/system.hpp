@@ -10,6 +10,7 @@
 // tether models): a smooth scalar whose upward zero crossings are the section events.
 #include <Eigen/Core>
 #include <concepts>
+#include <string>
 
 namespace tether {
 
@@ -30,6 +31,14 @@ concept HasJacobian = System<S> && requires(const S& s, const State& x, double t
 template <class S>
 concept HasSection = System<S> && requires(const S& s, const State& x, double t) {
   { s.section(x, t) } -> std::convertible_to<double>;
+};
+
+// A system may declare states outside its domain of validity (for example an altitude
+// below the atmosphere model's range). The integrator calls this after every accepted
+// step and stops with the returned message; an empty string means the state is valid.
+template <class S>
+concept HasStateCheck = System<S> && requires(const S& s, const State& x, double t) {
+  { s.check_state(x, t) } -> std::convertible_to<std::string>;
 };
 
 }  // namespace tether

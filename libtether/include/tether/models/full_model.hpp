@@ -1,0 +1,111 @@
+#pragma once
+// Full n-node lumped-mass model of a flexible tethered satellite system
+// (the paper's §2; physics.md §3-4).
+//
+// Nodes: 0 is the mother satellite M (m_M), 1..n are tether beads (m_e = ρ l/n) at the
+// element centres, n+1 is the sub-satellite S (m_S). Segment j = 1..n+1 joins nodes
+// j−1 and j, with natural lengths l_e/2, l_e, ..., l_e, l_e/2 (l_e = l/n), so they add to l.
+// Each node obeys m_i r̈_i = m_i g(r_i) + P_i + F_D,i + F_s,i. Kelvin-Voigt tension:
+//   η = ℓ/ℓ_e(T),  P = EA [(η − 1) + α_d ℓ̇/ℓ_e]   if η > 1 and P > 0, else 0 (slack).
+//
+// Precision (Encke-style): the state holds M's inertial position and velocity, and every
+// other node *relative to M*. Absolute coordinates are ~6.7e6 m while stretches are
+// tenths of a metre; with relative coordinates the error control sees the tether's own
+// scale. Layout, with N = n + 2 nodes:
+//   x = [ r_M, ρ_1 .. ρ_{n+1} | v_M, ρ̇_1 .. ρ̇_{n+1} | T_1 .. T_{n+1} (heating only) ]
+//   (3N positions [m], 3N velocities [m/s], n+1 segment temperatures [K]).
+// Orbital frame o-xyz at M: y = r̂_M, z = ĥ_M, x = y × z; pitch θ = atan2(ρ_x, −ρ_y).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tether/case.hpp"
+#include "tether/kepler.hpp"
+#include "tether/system.hpp"
+
+namespace tether {
+
+class FullModel {
+ public:
+  struct Parameters {
+    int beads;               // n
+    double mu;               // [m^3/s^2]
+    double earth_radius;     // [m]
+    double mother_mass;      // m_M [kg]
+    double sub_mass;         // m_S [kg]
+    double linear_density;   // ρ [kg/m]
+    double length;           // l [m]
+    double axial_stiffness;  // EA [N]
+    double damping;          // α_d [s]
+    KeplerOrbit orbit;       // M's initial osculating orbit (perigee at t = 0)
+  };
+
+  explicit FullModel(const Parameters& p);
+  static FullModel from_case(const Case& c);
+
+  // --- the system interface --------------------------------------------------------
+  Eigen::Index dimension() const { return 6 * node_count(); }
+  void operator()(const State& x, State& dxdt, double t) const;
+  // Perigee passage: upward zero crossings of sin(u − ω), u = M's argument of latitude.
+  double section(const State& x, double t) const;
+  std::string check_state(const State& x, double t) const;
+
+  // --- layout ------------------------------------------------------------------------
+  int beads() const { return p_.beads; }
+  int node_count() const { return p_.beads + 2; }
+  int segment_count() const { return p_.beads + 1; }
+  static Eigen::Index position_index(int node) { return 3 * node; }
+  Eigen::Index velocity_index(int node) const { return 3 * (node_count() + node); }
+  Vec3 mother_position(const State& x) const { return x.segment<3>(0); }
+  Vec3 mother_velocity(const State& x) const { return x.segment<3>(velocity_index(0)); }
+  // Position and velocity of node i ≥ 1 relative to M.
+  Vec3 relative_position(const State& x, int node) const { return x.segment<3>(position_index(node)); }
+  Vec3 relative_velocity(const State& x, int node) const { return x.segment<3>(velocity_index(node)); }
+  double node_mass(int node) const { return mass_[node]; }
+  double natural_length(int segment) const { return natural_length_[segment - 1]; }
+
+  // --- initial state -----------------------------------------------------------------
+  // The relative equilibrium on the local vertical at perigee (solved, physics.md §3),
+  // rigidly rotated by θ0 about M with an added pitch rate θ̇0. On an elliptic orbit M
+  // starts on its Kepler perigee state and the tether is at rest in the orbital frame.
+  State initial_state(double pitch0, double pitch_rate0) const;
+  double equilibrium_rate() const { return omega_eq_; }          // Ω of the relative equilibrium [rad/s]
+  double equilibrium_distance() const { return sub_distance_; }  // |ρ_S| at equilibrium [m]
+
+  // --- observables -------------------------------------------------------------------
+  Vec3 sub_in_orbital_frame(const State& x) const;  // ρ_S in o-xyz [m]
+  double true_anomaly(const State& x, double t) const;
+  double pitch(const State& x, double t) const;
+  double pitch_rate(const State& x, double t) const;
+  double out_of_plane(const State& x, double t) const;
+  double lateral(const State& x, double t) const;       // ρ_x of S [m]
+  double longitudinal(const State& x, double t) const;  // |ρ_S| − equilibrium distance [m]
+  Eigen::VectorXd tensions(const State& x) const;       // P_j, j = 1..n+1 [N]
+
+  // Invariant: total mechanical energy in the inertial frame (kinetic + gravitational +
+  // elastic), split as orbit + internal so that its change is computed without the
+  // cancellation of two 3e13 J numbers: ΔE = Δorbit + Δinternal.
+  struct Energy {
+    double orbit;     // ½ m_tot |v_M|² − m_tot μ/|r_M| [J]
+    double internal;  // the rest: relative kinetic, gravity difference, elastic [J]
+  };
+  Energy energy(const State& x) const;
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  double segment_tension(const Vec3& d, const Vec3& dv, double natural) const;
+  void solve_equilibrium();
+
+  Parameters p_;
+  std::vector<double> mass_;            // per node [kg]
+  std::vector<double> inverse_mass_;    // per node [1/kg]
+  std::vector<double> natural_length_;  // per segment [m]
+  std::vector<double> eq_radius_;       // per node, radius at the relative equilibrium [m]
+  double omega_eq_ = 0.0;
+  double sub_distance_ = 0.0;
+  Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
+};
+
+static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel>);
+
+}  // namespace tether

@@ -1,0 +1,79 @@
+#pragma once
+// Reduced two-degree-of-freedom model (the paper's §3; physics.md §6).
+//
+// A massless linear-elastic tether holds the sub-satellite S at (x, y) in the orbital
+// frame o-xyz of M (y zenith, z orbit normal, x = y × z); M follows a Kepler orbit and
+// the Earth sits at (0, −r0). Per unit mass of S:
+//   ẍ = −μ x / D³      + ν̇² x + ν̈ y + 2 ν̇ ẏ − k (s − l) x / s
+//   ÿ = −μ (y + r0)/D³ + ν̇² y − ν̈ x − 2 ν̇ ẋ + μ / r0² − k (s − l) y / s
+// with D = sqrt(x² + (y + r0)²), s = sqrt(x² + y²), k = EA / (l m_S) [1/s²], and
+// r0, ν̇, ν̈ from the Kepler orbit (kepler.hpp). The spring is two-sided as in the
+// paper, or tension-only (no force when s < l).
+//
+// State q = (x, ẋ, y, ẏ) [m, m/s] on a circular orbit, where ν = ν0 + n t; on an
+// elliptic orbit ν [rad] is a fifth state, so time stays the independent variable.
+// Invariant: on a circular orbit (ν̇ = n, ν̈ = 0) the Jacobi integral
+//   C = ½(ẋ² + ẏ²) − μ/D − ½ n² (x² + y²) − (μ/r0²) y + U(s),   U = ½ k (s − l)²
+// (U = 0 while slack, tension-only) is conserved.
+#include <Eigen/Core>
+#include <string>
+
+#include "tether/case.hpp"
+#include "tether/kepler.hpp"
+#include "tether/system.hpp"
+
+namespace tether {
+
+class ReducedModel {
+ public:
+  struct Parameters {
+    double mu;          // [m^3/s^2]
+    KeplerOrbit orbit;  // orbit of M
+    double length;      // l [m]
+    double stiffness;   // k = EA / (l m_S) [1/s^2]
+    SpringLaw spring;
+    double nu0;         // true anomaly at t = 0 [rad]
+  };
+
+  explicit ReducedModel(const Parameters& p);
+  static ReducedModel from_case(const Case& c);
+
+  Eigen::Index dimension() const { return circular_ ? 4 : 5; }
+  void operator()(const State& q, State& dqdt, double t) const;
+  Matrix jacobian(const State& q, double t) const;
+  // Perigee passage: upward zero crossings of sin ν.
+  double section(const State& q, double t) const;
+
+  // Observables (physics.md §2): θ = atan2(x, −y), θ̇ in the orbital frame, and so on.
+  double true_anomaly(const State& q, double t) const;
+  double pitch(const State& q, double t) const;
+  double pitch_rate(const State& q, double t) const;
+  double out_of_plane(const State&, double) const { return 0.0; }
+  double lateral(const State& q, double t) const;
+  double longitudinal(const State& q, double t) const;
+  double tension(const State& q, double t) const;  // [N per kg of S]
+
+  // The static stretch s0 on the local vertical (θ = 0) at perigee, with ν̇ of perigee.
+  double equilibrium_distance() const { return s0_; }
+  // S at distance s0 along pitch θ0, with pitch rate θ̇0, zero otherwise (in the orbital frame).
+  State initial_state(double pitch0, double pitch_rate0) const;
+  double jacobi_constant(const State& q) const;  // circular orbits only
+  double orbital_period() const { return p_.orbit.period(); }
+  const Parameters& parameters() const { return p_; }
+
+ private:
+  struct Frame {
+    double nu, r0, nu_dot, nu_ddot;
+  };
+  Frame frame(const State& q, double t) const;
+  double radial_force(double s) const;  // k (s − l) or 0 when slack under tension_only
+
+  Parameters p_;
+  bool circular_;
+  double mean_motion_;
+  double s0_ = 0.0;
+};
+
+static_assert(System<ReducedModel> && HasJacobian<ReducedModel> && HasSection<ReducedModel>);
+
+}  // namespace tether

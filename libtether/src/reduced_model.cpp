@@ -1,0 +1,142 @@
+#include "tether/models/reduced_model.hpp"
+
+#include <cmath>
+
+#include "tether/constants.hpp"
+
+namespace tether {
+
+ReducedModel::ReducedModel(const Parameters& p)
+    : p_(p), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
+  if (!(p.length > 0.0)) throw std::invalid_argument("ReducedModel: tether length must be positive");
+  if (!(p.stiffness > 0.0)) throw std::invalid_argument("ReducedModel: stiffness EA/(l m_S) must be positive");
+  if (!(p.orbit.e >= 0.0 && p.orbit.e < 1.0)) throw std::invalid_argument("ReducedModel: eccentricity must be in [0, 1)");
+  // Static stretch on the local vertical at ν0: ÿ(x = 0, y = −s) = 0, solved by Newton from s = l.
+  const double r0 = p.orbit.radius(p.nu0), w2 = std::pow(p.orbit.nu_dot(p.nu0), 2), mu = p.mu;
+  double s = p.length;
+  for (int i = 0; i < 50; ++i) {
+    const double f = -mu / ((r0 - s) * (r0 - s)) - w2 * s + mu / (r0 * r0) + p.stiffness * (s - p.length);
+    const double df = -2.0 * mu / std::pow(r0 - s, 3) - w2 + p.stiffness;
+    const double step = f / df;
+    s -= step;
+    if (std::abs(step) < 1e-13 * s) break;
+  }
+  s0_ = s;
+}
+
+ReducedModel ReducedModel::from_case(const Case& c) {
+  validate(c);
+  const double rp = constants::earth_radius + c.orbit.perigee_altitude;
+  return ReducedModel(Parameters{
+      constants::mu_earth,
+      KeplerOrbit::from_perigee(constants::mu_earth, rp, c.orbit.eccentricity, c.orbit.arg_perigee),
+      c.tether.length,
+      c.tether.youngs_modulus * c.tether.area / (c.tether.length * c.satellites.sub_mass),
+      c.model.spring,
+      0.0,
+  });
+}
+
+ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
+  const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
+  return {nu, p_.orbit.radius(nu), p_.orbit.nu_dot(nu), p_.orbit.nu_ddot(nu)};
+}
+
+double ReducedModel::radial_force(double s) const {
+  if (p_.spring == SpringLaw::tension_only && s < p_.length) return 0.0;
+  return p_.stiffness * (s - p_.length);
+}
+
+void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
+  const Frame f = frame(q, t);
+  const double x = q[0], vx = q[1], y = q[2], vy = q[3];
+  const double Y = y + f.r0;
+  const double D2 = x * x + Y * Y;
+  const double g = p_.mu / (D2 * std::sqrt(D2));
+  const double s = std::hypot(x, y);
+  const double spring = radial_force(s) / s;
+  const double w2 = f.nu_dot * f.nu_dot;
+  dqdt[0] = vx;
+  dqdt[1] = -g * x + w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x;
+  dqdt[2] = vy;
+  dqdt[3] = -g * Y + w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + p_.mu / (f.r0 * f.r0) - spring * y;
+  if (!circular_) dqdt[4] = f.nu_dot;
+}
+
+Matrix ReducedModel::jacobian(const State& q, double t) const {
+  const Frame f = frame(q, t);
+  const double x = q[0], vx = q[1], y = q[2], vy = q[3];
+  const double Y = y + f.r0;
+  const double D2 = x * x + Y * Y;
+  const double D3 = D2 * std::sqrt(D2), D5 = D3 * D2;
+  const double mu = p_.mu;
+  const double s = std::hypot(x, y), s3 = s * s * s;
+  const double F = radial_force(s);
+  const bool slack = p_.spring == SpringLaw::tension_only && s < p_.length;
+  const double G = F / s;
+  const double H = slack ? 0.0 : p_.stiffness * p_.length / s3;  // (F' s − F)/s³
+  const double w2 = f.nu_dot * f.nu_dot;
+  // Gravity gradient of −μ (x, Y)/D³.
+  const double gxx = -mu * (1.0 / D3 - 3.0 * x * x / D5), gxy = 3.0 * mu * x * Y / D5;
+  const double gyy = -mu * (1.0 / D3 - 3.0 * Y * Y / D5);
+
+  Matrix J = Matrix::Zero(dimension(), dimension());
+  J(0, 1) = 1.0;
+  J(2, 3) = 1.0;
+  J(1, 0) = gxx + w2 - (G + H * x * x);
+  J(1, 2) = gxy + f.nu_ddot - H * x * y;
+  J(1, 3) = 2.0 * f.nu_dot;
+  J(3, 0) = gxy - f.nu_ddot - H * x * y;
+  J(3, 2) = gyy + w2 - (G + H * y * y);
+  J(3, 1) = -2.0 * f.nu_dot;
+  if (!circular_) {
+    // d/dν of r0, ν̇ and ν̈ (kepler.hpp formulas).
+    const double e = p_.orbit.e, sn = std::sin(f.nu), cs = std::cos(f.nu), w = 1.0 + e * cs;
+    const double c = std::sqrt(mu / std::pow(p_.orbit.p, 3));
+    const double dr0 = p_.orbit.p * e * sn / (w * w);
+    const double dnudot = -2.0 * c * w * e * sn;
+    const double dnuddot = -2.0 * c * c * e * (cs * w * w * w - 3.0 * e * sn * sn * w * w);
+    J(1, 4) = gxy * dr0 + 2.0 * f.nu_dot * dnudot * x + dnuddot * y + 2.0 * dnudot * vy;
+    J(3, 4) = gyy * dr0 + 2.0 * f.nu_dot * dnudot * y - dnuddot * x - 2.0 * dnudot * vx -
+              2.0 * mu / std::pow(f.r0, 3) * dr0;
+    J(4, 4) = dnudot;
+  }
+  return J;
+}
+
+double ReducedModel::section(const State& q, double t) const { return std::sin(true_anomaly(q, t)); }
+
+double ReducedModel::true_anomaly(const State& q, double t) const { return frame(q, t).nu; }
+
+double ReducedModel::pitch(const State& q, double) const { return std::atan2(q[0], -q[2]); }
+
+double ReducedModel::pitch_rate(const State& q, double) const {
+  return (q[0] * q[3] - q[2] * q[1]) / (q[0] * q[0] + q[2] * q[2]);
+}
+
+double ReducedModel::lateral(const State& q, double) const { return q[0]; }
+
+double ReducedModel::longitudinal(const State& q, double) const { return std::hypot(q[0], q[2]) - s0_; }
+
+double ReducedModel::tension(const State& q, double) const { return radial_force(std::hypot(q[0], q[2])); }
+
+State ReducedModel::initial_state(double pitch0, double pitch_rate0) const {
+  State q = State::Zero(dimension());
+  q[0] = s0_ * std::sin(pitch0);
+  q[2] = -s0_ * std::cos(pitch0);
+  q[1] = s0_ * pitch_rate0 * std::cos(pitch0);
+  q[3] = s0_ * pitch_rate0 * std::sin(pitch0);
+  if (!circular_) q[4] = p_.nu0;
+  return q;
+}
+
+double ReducedModel::jacobi_constant(const State& q) const {
+  const double r0 = p_.orbit.radius(0.0), n2 = mean_motion_ * mean_motion_;
+  const double x = q[0], y = q[2];
+  const double s = std::hypot(x, y);
+  const double U = radial_force(s) == 0.0 ? 0.0 : 0.5 * p_.stiffness * (s - p_.length) * (s - p_.length);
+  return 0.5 * (q[1] * q[1] + q[3] * q[3]) - p_.mu / std::hypot(x, y + r0) - 0.5 * n2 * (x * x + y * y) -
+         p_.mu / (r0 * r0) * y + U;
+}
+
+}  // namespace tether
