@@ -14,6 +14,10 @@ namespace {
 // The shortest decimal form that reads back to the same double.
 std::string format_number(double v) {
   char buf[64];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
   for (int precision = 1; precision < 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::strtod(buf, nullptr) == v) return buf;
@@ -250,8 +254,8 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
     case KeySpec::Kind::choice:
       if (k->choices.empty()) {
         const KeySpec* target = find_key(value);
-        if (!target || (target->kind != KeySpec::Kind::real && target->kind != KeySpec::Kind::integer))
-          reject(*k, value, "a numeric case key such as orbit.eccentricity");
+        if (!target || target->kind != KeySpec::Kind::real)
+          reject(*k, value, "a real-valued case key such as orbit.eccentricity");
       } else if (std::find(k->choices.begin(), k->choices.end(), value) == k->choices.end()) {
         reject(*k, value, k->range_text());
       }
@@ -279,9 +283,10 @@ void validate(const Case& c) {
   if (c.output.interval > c.output.duration)
     throw CaseError("output.interval = " + format_number(c.output.interval) +
                     " is not allowed: expected at most output.duration = " + format_number(c.output.duration));
-  if (c.analysis.parameter == "model.nodes" || !find_key(c.analysis.parameter))
+  const KeySpec* swept = find_key(c.analysis.parameter);
+  if (!swept || swept->kind != KeySpec::Kind::real)
     throw CaseError("analysis.parameter = " + c.analysis.parameter +
-                    " is not allowed: expected a numeric case key such as orbit.eccentricity");
+                    " is not allowed: expected a real-valued case key such as orbit.eccentricity");
 }
 
 }  // namespace tether

@@ -67,13 +67,16 @@ FullModel FullModel::from_case(const Case& c) {
 void FullModel::solve_equilibrium() {
   const int N = node_count();
   const double r_top = p_.orbit.radius(0.0);
-  std::vector<double> R(N);
+  // Depth below M, summed from the segment lengths so that each offset is exact to its own
+  // round-off (radii differences of 6.7e6 m numbers would lose 1e-9 m).
+  std::vector<double> depth(N);
   auto residual = [&](double omega) {
-    R[0] = r_top;
     double P = 0.0;  // tension of the segment above the current node
+    depth[0] = 0.0;
     for (int i = 0; i < N; ++i) {
-      P += mass_[i] * (omega * omega * R[i] - p_.mu / (R[i] * R[i]));
-      if (i + 1 < N) R[i + 1] = R[i] - natural_length_[i] * (1.0 + P / p_.axial_stiffness);
+      const double R = r_top - depth[i];
+      P += mass_[i] * (omega * omega * R - p_.mu / (R * R));
+      if (i + 1 < N) depth[i + 1] = depth[i] + natural_length_[i] * (1.0 + P / p_.axial_stiffness);
     }
     return P;  // net force on the chain; zero at equilibrium
   };
@@ -87,8 +90,8 @@ void FullModel::solve_equilibrium() {
   }
   omega_eq_ = 0.5 * (lo + hi);
   residual(omega_eq_);
-  eq_radius_ = R;
-  sub_distance_ = R.front() - R.back();
+  eq_depth_ = depth;
+  sub_distance_ = depth.back();
 }
 
 State FullModel::initial_state(double pitch0, double pitch_rate0) const {
@@ -96,7 +99,7 @@ State FullModel::initial_state(double pitch0, double pitch_rate0) const {
   State x = State::Zero(dimension());
   const bool circular = p_.orbit.e == 0.0;
   const Vec3 up = perigee_dir_;  // r̂_M at perigee
-  const Vec3 rM = eq_radius_[0] * up;
+  const Vec3 rM = p_.orbit.radius(0.0) * up;
   const Vec3 vM = circular ? Vec3(omega_eq_ * normal_dir_.cross(rM)) : p_.orbit.state(0.0).velocity;
   const double frame_rate = circular ? omega_eq_ : p_.orbit.nu_dot(0.0);
   x.segment<3>(0) = rM;
@@ -104,7 +107,7 @@ State FullModel::initial_state(double pitch0, double pitch_rate0) const {
   // Rotation by θ0 about the orbit normal takes (0, −s) to (s sin θ0, −s cos θ0) in o-xyz.
   const Eigen::AngleAxisd rotation(pitch0, normal_dir_);
   for (int i = 1; i < N; ++i) {
-    const Vec3 rho = rotation * Vec3((eq_radius_[i] - eq_radius_[0]) * up);
+    const Vec3 rho = rotation * Vec3(-eq_depth_[i] * up);
     x.segment<3>(position_index(i)) = rho;
     x.segment<3>(velocity_index(i)) = (frame_rate + pitch_rate0) * normal_dir_.cross(rho);
   }

@@ -1,1 +1,6 @@
-
+tether_test_suite(test_environment
+  test_gravity.cpp
+  test_atmosphere.cpp
+  test_solar.cpp
+  test_heating.cpp
+)

@@ -100,7 +100,7 @@ class FullModel {
   std::vector<double> mass_;            // per node [kg]
   std::vector<double> inverse_mass_;    // per node [1/kg]
   std::vector<double> natural_length_;  // per segment [m]
-  std::vector<double> eq_radius_;       // per node, radius at the relative equilibrium [m]
+  std::vector<double> eq_depth_;        // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit

@@ -1,0 +1,264 @@
+#include "tether/analysis/result_file.hpp"
+
+#include <H5DSpublic.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "tether/version.hpp"
+
+namespace tether {
+
+namespace {
+constexpr hsize_t default_buffer_rows = 4096;
+
+H5::StrType string_type() { return H5::StrType(H5::PredType::C_S1, H5T_VARIABLE); }
+
+std::string utc_now() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buf;
+}
+
+template <class Object>
+void put_attribute(Object& obj, const std::string& name, const std::string& value) {
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  H5::Attribute a = obj.createAttribute(name, string_type(), H5::DataSpace(H5S_SCALAR));
+  a.write(string_type(), value);
+}
+template <class Object>
+void put_attribute(Object& obj, const std::string& name, double value) {
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+}  // namespace
+
+void check_output_path(const std::string& path, bool overwrite) {
+  if (path.empty()) throw OutputError("output path is empty");
+  if (std::filesystem::exists(path) && !overwrite)
+    throw OutputError("output file " + path + " exists; pass --force to overwrite it");
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  if (!std::filesystem::is_directory(dir)) throw OutputError("output directory " + dir.string() + " does not exist");
+}
+
+SeriesWriter::SeriesWriter(H5::DataSet dataset, hsize_t columns, hsize_t buffer_rows)
+    : dataset_(std::move(dataset)), columns_(columns), buffer_rows_(buffer_rows) {
+  buffer_.reserve(columns_ * buffer_rows_);
+}
+
+SeriesWriter::~SeriesWriter() {
+  try {
+    if (dataset_.getId() > 0) flush();
+  } catch (...) {  // destructors must not throw; the file is then left uncommitted
+  }
+}
+
+void SeriesWriter::append(double value) {
+  buffer_.push_back(value);
+  if (buffered_rows() >= buffer_rows_) flush();
+}
+
+void SeriesWriter::append(const Eigen::Ref<const Eigen::VectorXd>& row) {
+  if (static_cast<hsize_t>(row.size()) != columns_) throw OutputError("series row has the wrong length");
+  buffer_.insert(buffer_.end(), row.data(), row.data() + row.size());
+  if (buffered_rows() >= buffer_rows_) flush();
+}
+
+void SeriesWriter::flush() {
+  const hsize_t k = buffered_rows();
+  if (k == 0) return;
+  const int rank = columns_ == 1 ? 1 : 2;
+  const hsize_t new_size[2] = {written_ + k, columns_};
+  dataset_.extend(new_size);
+  H5::DataSpace file_space = dataset_.getSpace();
+  const hsize_t offset[2] = {written_, 0}, count[2] = {k, columns_};
+  file_space.selectHyperslab(H5S_SELECT_SET, count, offset);
+  H5::DataSpace memory_space(rank, count);
+  dataset_.write(buffer_.data(), H5::PredType::NATIVE_DOUBLE, memory_space, file_space);
+  written_ += k;
+  buffer_.clear();
+}
+
+namespace {
+std::string checked_temp_path(const std::string& path, bool overwrite) {
+  check_output_path(path, overwrite);
+  return path + ".tmp-" + std::to_string(::getpid());
+}
+}  // namespace
+
+ResultFile::ResultFile(const std::string& path, bool overwrite)
+    : path_(path), temp_path_(checked_temp_path(path, overwrite)), file_(temp_path_, H5F_ACC_TRUNC) {}
+
+ResultFile::~ResultFile() {
+  if (committed_) return;
+  try {
+    file_.close();
+  } catch (...) {
+  }
+  std::remove(temp_path_.c_str());
+}
+
+void ResultFile::commit() {
+  file_.flush(H5F_SCOPE_GLOBAL);
+  file_.close();
+  std::filesystem::rename(temp_path_, path_);
+  committed_ = true;
+}
+
+void ResultFile::write_provenance(const Provenance& p) {
+  H5::Group root = file_.openGroup("/");
+  put_attribute(root, "software", std::string("tether"));
+  put_attribute(root, "version", std::string(version));
+  put_attribute(root, "git_commit", std::string(git_commit));
+  put_attribute(root, "command_line", p.command_line);
+  put_attribute(root, "created_utc", utc_now());
+  put_attribute(root, "model", p.model);
+}
+
+void ResultFile::write_parameters(const Case& c) {
+  H5::Group g = file_.createGroup("/parameters");
+  for (const KeySpec& k : case_keys()) {
+    const std::string value = k.get(c);
+    if (k.kind == KeySpec::Kind::real || k.kind == KeySpec::Kind::integer)
+      put_attribute(g, k.full_name(), std::strtod(value.c_str(), nullptr));
+    else
+      put_attribute(g, k.full_name(), value);
+    put_attribute(g, k.full_name() + ".units", k.unit);
+  }
+}
+
+template <class Value>
+void ResultFile::put_object_attribute(const std::string& object, const std::string& name, const Value& value) {
+  if (object != "/" && file_.childObjType(object) == H5O_TYPE_DATASET) {
+    H5::DataSet d = file_.openDataSet(object);
+    put_attribute(d, name, value);
+  } else {
+    H5::Group g = file_.openGroup(object);
+    put_attribute(g, name, value);
+  }
+}
+
+void ResultFile::set_attribute(const std::string& object, const std::string& name, const std::string& value) {
+  put_object_attribute(object, name, value);
+}
+
+void ResultFile::set_attribute(const std::string& object, const std::string& name, double value) {
+  put_object_attribute(object, name, value);
+}
+
+void ResultFile::group_for(const std::string& dataset_path) {
+  // Creates every missing group along the path.
+  std::size_t pos = 0;
+  while ((pos = dataset_path.find('/', pos + 1)) != std::string::npos) {
+    const std::string group = dataset_path.substr(0, pos);
+    if (!file_.nameExists(group)) file_.createGroup(group);
+  }
+}
+
+void ResultFile::describe(H5::DataSet& ds, const std::string& units, const std::string& long_name) {
+  if (!units.empty()) put_attribute(ds, "units", units);
+  put_attribute(ds, "long_name", long_name);
+}
+
+void ResultFile::attach(H5::DataSet& ds, const std::string& scale_path, unsigned index) {
+  H5::DataSet scale = file_.openDataSet(scale_path);
+  if (H5DSattach_scale(ds.getId(), scale.getId(), index) < 0)
+    throw OutputError("cannot attach dimension scale " + scale_path);
+}
+
+void ResultFile::write_coordinate(const std::string& path, const std::vector<double>& values, const std::string& units,
+                                  const std::string& long_name) {
+  group_for(path);
+  const hsize_t n = values.size();
+  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  describe(ds, units, long_name);
+  H5DSset_scale(ds.getId(), path.substr(path.rfind('/') + 1).c_str());
+}
+
+void ResultFile::write_vector(const std::string& path, const std::vector<double>& values, const std::string& units,
+                              const std::string& long_name, const std::string& dim) {
+  group_for(path);
+  const hsize_t n = values.size();
+  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  describe(ds, units, long_name);
+  attach(ds, dim, 0);
+}
+
+void ResultFile::write_matrix(const std::string& path, const Eigen::MatrixXd& values, const std::string& units,
+                              const std::string& long_name, const std::string& dim0, const std::string& dim1) {
+  group_for(path);
+  const hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
+  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major = values;
+  if (values.size()) ds.write(row_major.data(), H5::PredType::NATIVE_DOUBLE);
+  describe(ds, units, long_name);
+  attach(ds, dim0, 0);
+  attach(ds, dim1, 1);
+}
+
+void ResultFile::write_ints(const std::string& path, const std::vector<int>& values, const std::string& long_name,
+                            const std::string& dim) {
+  group_for(path);
+  const hsize_t n = values.size();
+  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_INT, H5::DataSpace(1, &n));
+  if (n) ds.write(values.data(), H5::PredType::NATIVE_INT);
+  describe(ds, "", long_name);
+  attach(ds, dim, 0);
+}
+
+void ResultFile::write_strings(const std::string& path, const std::vector<std::string>& values,
+                               const std::string& long_name, const std::string& dim) {
+  group_for(path);
+  const hsize_t n = values.size();
+  std::vector<const char*> pointers;
+  for (const std::string& s : values) pointers.push_back(s.c_str());
+  H5::DataSet ds = file_.createDataSet(path, string_type(), H5::DataSpace(1, &n));
+  if (n) ds.write(pointers.data(), string_type());
+  describe(ds, "", long_name);
+  attach(ds, dim, 0);
+}
+
+H5::DataSet ResultFile::create_growing(const std::string& path, hsize_t columns) {
+  group_for(path);
+  const int rank = columns == 1 ? 1 : 2;
+  const hsize_t dims[2] = {0, columns}, max_dims[2] = {H5S_UNLIMITED, columns};
+  const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(default_buffer_rows, 65536 / columns)), columns};
+  H5::DSetCreatPropList props;
+  props.setChunk(rank, chunk);
+  return file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, dims, max_dims), props);
+}
+
+SeriesWriter ResultFile::coordinate_series(const std::string& path, const std::string& units,
+                                           const std::string& long_name) {
+  H5::DataSet ds = create_growing(path, 1);
+  describe(ds, units, long_name);
+  H5DSset_scale(ds.getId(), path.substr(path.rfind('/') + 1).c_str());
+  return SeriesWriter(ds, 1, default_buffer_rows);
+}
+
+SeriesWriter ResultFile::series(const std::string& path, const std::string& units, const std::string& long_name,
+                                const std::string& dim) {
+  H5::DataSet ds = create_growing(path, 1);
+  describe(ds, units, long_name);
+  attach(ds, dim, 0);
+  return SeriesWriter(ds, 1, default_buffer_rows);
+}
+
+SeriesWriter ResultFile::matrix_series(const std::string& path, const std::string& units,
+                                       const std::string& long_name, const std::string& dim0,
+                                       const std::string& dim1, hsize_t columns) {
+  H5::DataSet ds = create_growing(path, columns);
+  describe(ds, units, long_name);
+  attach(ds, dim0, 0);
+  attach(ds, dim1, 1);
+  return SeriesWriter(ds, columns, std::max<hsize_t>(1, default_buffer_rows * 8 / columns));
+}
+
+}  // namespace tether

@@ -1,0 +1,55 @@
+#pragma once
+// Upper atmosphere and aerodynamic drag (physics.md §4, "Atmosphere and drag").
+//
+//   ρ_a(h) = ρ_r [1 + μ_r (h - h_r)/H_r]^-(1 + 1/μ_r),     h = |r| - R_E
+//   v_r    = v - ω_E k × r                                 (atmosphere co-rotates with Earth)
+//   F_D    = -½ C_D ρ_a S |v_r| v_r
+//
+// symbol  unit      meaning
+//   ρ_r   kg/m³     density at the reference altitude h_r
+//   μ_r   -         gradient of the scale height, dH/dh (0.1)
+//   h_r   m         reference altitude (200 km)
+//   H_r   m         scale height at h_r (37.4 km)
+//   ω_E   rad/s     Earth spin rate (constants::earth_rotation; 0 switches co-rotation off)
+//   k     -         unit spin axis;  r, v in m, m/s (inertial)
+//   C_D   -         drag coefficient;  S  m²  frontal area (d·l_e for a bead)
+//   F_D   N         drag force
+//
+// The "linear scale-height" law is the hydrostatic density of an atmosphere whose scale height
+// grows linearly, H(h) = H_r + μ_r (h - h_r): hydrostatics, d(ρH)/dh = -ρ, gives ρ ∝ H^-(1+1/μ_r).
+// It gives 8.8e-12 kg/m³ at 350 km and 1.2e-13 kg/m³ at 600 km. It is fitted for 200-600 km
+// and invalid below constants::min_altitude (100 km): the caller validates the altitude at the boundary, because
+// the kernel is on the hot path and must not throw or allocate.
+// Source: physics.md §4; Yu, Jin & Wen (2016), §2.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+#include "tether/kepler.hpp"
+
+namespace tether::environment {
+
+struct AtmosphereModel {
+  double rho_r = 3.6e-10;  // reference density ρ_r [kg/m³]
+  double mu_r = 0.1;       // scale-height gradient μ_r [-]
+  double h_r = 200e3;      // reference altitude h_r [m]
+  double H_r = 37.4e3;     // scale height at h_r [m]
+
+  // Density at geometric altitude h [m] -> [kg/m³].
+  double density(double h) const noexcept {
+    return rho_r * std::pow(1.0 + mu_r * (h - h_r) / H_r, -(1.0 + 1.0 / mu_r));
+  }
+};
+
+// Velocity relative to the co-rotating atmosphere, v - ω_E k × r  [m/s].
+inline Vec3 co_rotating_wind_velocity(const Vec3& r, const Vec3& v, double omega_e, const Vec3& k) noexcept {
+  return v - omega_e * k.cross(r);
+}
+
+// Drag force -½ C_D ρ S |v_r| v_r [N]; quadratic in v_rel, opposite to it.
+inline Vec3 drag_force(const Vec3& v_rel, double rho, double cd, double area) noexcept {
+  return (-0.5 * cd * rho * area * v_rel.norm()) * v_rel;
+}
+
+}  // namespace tether::environment

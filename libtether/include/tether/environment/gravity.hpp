@@ -1,0 +1,56 @@
+#pragma once
+// Earth gravity: point mass plus the J2 zonal perturbation (physics.md §4, "Gravity with J2").
+//
+//   V    = -(μ/r) [1 - J2 (R_E/r)² P2(sin φ)],   P2(x) = (3x² - 1)/2,   sin φ = (r·k)/r
+//   g    = -∇V = -μ r/r³ - (3/2) J2 μ R_E²/r⁵ [(1 - 5 (r·k)²/r²) r + 2 (r·k) k]
+//
+// symbol  unit      meaning
+//   r     m         position of the point, inertial frame O-XYZ (geocentric)
+//   μ     m³/s²     gravitational parameter (constants::mu_earth)
+//   R_E   m         reference (equatorial) radius of the harmonic (constants::earth_radius)
+//   J2    -         second zonal harmonic (constants::j2)
+//   k     -         unit vector of Earth's spin axis; (0, sin δ, cos δ) in O-XYZ (physics.md §2)
+//   g     m/s²      acceleration;  V  m²/s² (J/kg): potential per unit mass
+//
+// The point-mass and J2 parts are separate kernels so a model can switch J2 off at no cost,
+// and the potentials are here so that a model can ship its energy invariant
+// (E = v²/2 + V_pm + V_J2 per unit mass, conserved while gravity is the only force).
+// k is an argument, not fixed to Z, because the orbit plane, not the equator, is XY.
+// Source: standard zonal-harmonic expansion (e.g. Vallado, Fundamentals of Astrodynamics and Applications);
+// paper: Yu, Jin & Wen (2016), §2.
+#include <Eigen/Core>
+
+#include <cmath>
+
+#include "tether/kepler.hpp"
+
+namespace tether::environment {
+
+// -μ r / r³  [m/s²]
+inline Vec3 point_mass_acceleration(const Vec3& r, double mu) noexcept {
+  const double r2 = r.squaredNorm();
+  const double inv_r3 = 1.0 / (r2 * std::sqrt(r2));
+  return (-mu * inv_r3) * r;
+}
+
+// -μ / r  [m²/s²]
+inline double point_mass_potential(const Vec3& r, double mu) noexcept { return -mu / r.norm(); }
+
+// J2 perturbing acceleration only (add point_mass_acceleration for the total)  [m/s²].
+inline Vec3 j2_acceleration(const Vec3& r, double mu, double re, double j2, const Vec3& k) noexcept {
+  const double r2 = r.squaredNorm();
+  const double r_norm = std::sqrt(r2);
+  const double z = r.dot(k);  // distance above the equatorial plane [m]
+  const double factor = -1.5 * j2 * mu * re * re / (r2 * r2 * r_norm);
+  return factor * ((1.0 - 5.0 * z * z / r2) * r + (2.0 * z) * k);
+}
+
+// J2 part of the potential per unit mass: +(μ/r) J2 (R_E/r)² P2(sin φ)  [m²/s²].
+inline double j2_potential(const Vec3& r, double mu, double re, double j2, const Vec3& k) noexcept {
+  const double r2 = r.squaredNorm();
+  const double r_norm = std::sqrt(r2);
+  const double sin2_phi = r.dot(k) * r.dot(k) / r2;
+  return mu * j2 * re * re / (r2 * r_norm) * 0.5 * (3.0 * sin2_phi - 1.0);
+}
+
+}  // namespace tether::environment

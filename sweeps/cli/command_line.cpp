@@ -1,0 +1,127 @@
+#include "command_line.hpp"
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+
+namespace tether::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+
+po::options_description case_options() {
+  po::options_description desc("case keys");
+  for (const KeySpec& k : case_keys()) desc.add_options()(k.full_name().c_str(), po::value<std::string>(), "");
+  return desc;
+}
+
+void apply(const po::parsed_options& parsed, Case& c, std::vector<std::string>& seen, const std::string& where) {
+  for (const po::option& o : parsed.options) {
+    if (o.unregistered || o.value.empty()) continue;
+    if (!find_key(o.string_key)) continue;  // a command flag, handled by the caller
+    if (o.value.size() != 1) throw UsageError(o.string_key + " needs exactly one value" + where);
+    if (std::find(seen.begin(), seen.end(), o.string_key) != seen.end()) continue;  // command line wins
+    try {
+      set_case_value(c, o.string_key, o.value.front());
+    } catch (const CaseError& e) {
+      throw CaseError(std::string(e.what()) + where);
+    }
+    seen.push_back(o.string_key);
+  }
+}
+
+}  // namespace
+
+CommandLine parse(int argc, const char* const* argv, const std::vector<ExtraFlag>& extra_flags) {
+  CommandLine cl;
+  for (int i = 0; i < argc; ++i) cl.text += (i ? " " : "") + std::string(argv[i]);
+  if (argc < 2) throw UsageError("no command given (try: tether --help)");
+  cl.command = argv[1];
+  cl.output = cl.command + ".h5";
+
+  po::options_description general("general");
+  general.add_options()("output,o", po::value<std::string>(), "")("force", "")("quiet,q", "")("help,h", "");
+  for (const ExtraFlag& f : extra_flags) {
+    if (f.takes_value) general.add_options()(f.name.c_str(), po::value<std::string>(), "");
+    else general.add_options()(f.name.c_str(), "");
+  }
+  po::options_description all;
+  all.add(general).add(case_options());
+  po::positional_options_description positional;
+  positional.add("case-file", 1);
+  po::options_description hidden;
+  hidden.add_options()("case-file", po::value<std::string>(), "");
+  po::options_description with_hidden;
+  with_hidden.add(all).add(hidden);
+
+  po::parsed_options parsed(nullptr);
+  try {
+    parsed = po::command_line_parser(argc - 1, argv + 1).options(with_hidden).positional(positional).run();
+  } catch (const po::unknown_option& e) {
+    const std::string name = e.get_option_name();
+    throw CaseError("unknown key or option '" + name.substr(0, name.find('=')) + "' (tether --help lists every key)");
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  po::variables_map vm;
+  po::store(parsed, vm);
+  cl.help = vm.count("help") > 0;
+  cl.force = vm.count("force") > 0;
+  cl.quiet = vm.count("quiet") > 0;
+  if (vm.count("output")) cl.output = vm["output"].as<std::string>();
+  for (const ExtraFlag& f : extra_flags) {
+    if (!vm.count(f.name)) continue;
+    cl.extra.push_back(f.name);
+    cl.extra.push_back(f.takes_value ? vm[f.name].as<std::string>() : "");
+  }
+  if (cl.help) return cl;
+
+  std::vector<std::string> seen;
+  apply(parsed, cl.config, seen, " (command line)");
+  if (vm.count("case-file")) {
+    cl.case_file = vm["case-file"].as<std::string>();
+    std::ifstream in(cl.case_file);
+    if (!std::filesystem::is_regular_file(cl.case_file) || !in)
+      throw UsageError("case file " + cl.case_file + " does not exist or cannot be read");
+    try {
+      apply(po::parse_config_file(in, case_options(), false), cl.config, seen, " (in " + cl.case_file + ")");
+    } catch (const po::unknown_option& e) {
+      throw CaseError("unknown key '" + e.get_option_name() + "' in " + cl.case_file +
+                      " (tether --help lists every key)");
+    } catch (const po::error& e) {
+      throw UsageError(std::string(e.what()) + " in " + cl.case_file);
+    }
+  }
+  validate(cl.config);
+  return cl;
+}
+
+void print_keys(std::ostream& out, const Case& defaults) {
+  std::string section;
+  for (const KeySpec& k : case_keys()) {
+    if (k.section != section) {
+      section = k.section;
+      out << "\n[" << section << "]\n";
+    }
+    out << "  --" << std::left << std::setw(34) << k.full_name() << " " << k.meaning << "\n"
+        << "    " << std::setw(34) << "" << "unit " << k.unit << ", default " << k.get(defaults) << ", "
+        << k.range_text() << "\n";
+  }
+}
+
+std::string extra_value(const CommandLine& cl, const std::string& name, const std::string& fallback) {
+  for (std::size_t i = 0; i + 1 < cl.extra.size(); i += 2)
+    if (cl.extra[i] == name) return cl.extra[i + 1];
+  return fallback;
+}
+
+bool has_extra(const CommandLine& cl, const std::string& name) {
+  for (std::size_t i = 0; i < cl.extra.size(); i += 2)
+    if (cl.extra[i] == name) return true;
+  return false;
+}
+
+}  // namespace tether::cli

@@ -1,0 +1,9 @@
+#pragma once
+// The `tether` subcommands. Each returns the process exit status.
+#include "../cli/command_line.hpp"
+
+namespace tether::commands {
+
+int simulate(int argc, const char* const* argv);
+
+}  // namespace tether::commands

@@ -1,0 +1,105 @@
+// `tether simulate`: time series of the observables, streamed to HDF5.
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <vector>
+
+#include "commands.hpp"
+#include "tether/analysis/periods.hpp"
+#include "tether/analysis/result_file.hpp"
+#include "tether/integrator.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/models/reduced_model.hpp"
+#include "tether/settings.hpp"
+
+namespace tether::commands {
+
+namespace {
+
+template <class Model>
+int run(const cli::CommandLine& cl, const Model& model, const std::string& model_name) {
+  const Case& c = cl.config;
+  ResultFile out(cl.output, cl.force);
+  out.write_provenance({cl.text, model_name});
+  out.write_parameters(c);
+
+  SeriesWriter time = out.coordinate_series("/timeseries/time", "s", "time since perigee passage at t = 0");
+  SeriesWriter pitch = out.series("/timeseries/pitch", "rad", "pitch angle θ of S in the orbital frame", "/timeseries/time");
+  SeriesWriter pitch_rate = out.series("/timeseries/pitch_rate", "rad/s", "pitch rate dθ/dt", "/timeseries/time");
+  SeriesWriter out_of_plane =
+      out.series("/timeseries/out_of_plane", "rad", "out-of-plane angle φ of S", "/timeseries/time");
+  SeriesWriter lateral = out.series("/timeseries/lateral", "m", "lateral displacement ρx of S", "/timeseries/time");
+  SeriesWriter longitudinal = out.series("/timeseries/longitudinal", "m",
+                                         "longitudinal displacement of S: |ρ| minus its equilibrium value",
+                                         "/timeseries/time");
+  SeriesWriter anomaly = out.series("/timeseries/true_anomaly", "rad", "true anomaly ν of M", "/timeseries/time");
+  std::optional<SeriesWriter> state;
+  if (c.output.full_state) {
+    std::vector<double> index(static_cast<std::size_t>(model.dimension()));
+    for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<double>(i);
+    out.write_coordinate("/timeseries/state_index", index, "", "index into the state vector (see README: state layout)");
+    state.emplace(out.matrix_series("/timeseries/state", "SI", "full state vector", "/timeseries/time",
+                                    "/timeseries/state_index", static_cast<hsize_t>(model.dimension())));
+  }
+
+  // Kept in memory only for the end-of-run summary; two doubles per sample.
+  std::vector<double> ts, lat, lon;
+  const State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
+  int status = 0;
+  std::string failure;
+  try {
+    integrate_observed(model, x0, 0.0, c.output.duration, c.output.interval, integrator_settings(c),
+                       [&](double t, const State& x) {
+                         time.append(t);
+                         pitch.append(model.pitch(x, t));
+                         pitch_rate.append(model.pitch_rate(x, t));
+                         out_of_plane.append(model.out_of_plane(x, t));
+                         lateral.append(model.lateral(x, t));
+                         longitudinal.append(model.longitudinal(x, t));
+                         anomaly.append(model.true_anomaly(x, t));
+                         if (state) state->append(x);
+                         ts.push_back(t);
+                         lat.push_back(model.lateral(x, t));
+                         lon.push_back(model.longitudinal(x, t));
+                         return true;
+                       });
+  } catch (const IntegrationError& e) {
+    failure = e.what();
+    status = 1;
+  }
+  for (SeriesWriter* s : {&time, &pitch, &pitch_rate, &out_of_plane, &lateral, &longitudinal, &anomaly}) s->flush();
+  if (state) state->flush();
+  out.set_attribute("/", "status", failure.empty() ? std::string("ok") : "failed: " + failure);
+  out.commit();
+
+  const auto lateral_period = mean_period(upward_crossings(ts, lat));
+  const auto longitudinal_period = mean_period(upward_crossings(ts, derivative(ts, lon)));
+  if (!cl.quiet) {
+    std::printf("tether simulate: %s model, %zu samples over %.1f s -> %s\n", model_name.c_str(), ts.size(),
+                ts.empty() ? 0.0 : ts.back(), cl.output.c_str());
+    if (lateral_period) std::printf("  lateral period (upward zero crossings of x):         %.2f s\n", *lateral_period);
+    if (longitudinal_period)
+      std::printf("  longitudinal period (upward zero crossings of d|ρ|/dt): %.2f s\n", *longitudinal_period);
+  }
+  if (status) std::fprintf(stderr, "tether simulate: %s (the samples up to then are in %s)\n", failure.c_str(),
+                           cl.output.c_str());
+  return status;
+}
+
+}  // namespace
+
+int simulate(int argc, const char* const* argv) {
+  const cli::CommandLine cl = cli::parse(argc, argv);
+  if (cl.help) {
+    std::cout << "tether simulate [CASE.ini] [--section.key=value ...] [-o FILE.h5] [--force]\n"
+                 "  Integrates the case and writes /timeseries/{time, pitch, pitch_rate, out_of_plane, lateral,\n"
+                 "  longitudinal, true_anomaly} (and /timeseries/state with output.full_state=true).\n";
+    cli::print_keys(std::cout, Case{});
+    return 0;
+  }
+  check_output_path(cl.output, cl.force);
+  if (cl.config.model.type == ModelType::reduced) return run(cl, ReducedModel::from_case(cl.config), "reduced");
+  return run(cl, FullModel::from_case(cl.config), "full");
+}
+
+}  // namespace tether::commands

@@ -1,0 +1,124 @@
+// Full lumped-mass model against the paper's Figs. 3-4 and against its invariant.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "sampled_run.hpp"
+#include "tether/analysis/periods.hpp"
+#include "tether/constants.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/settings.hpp"
+
+using namespace tether;
+using Catch::Matchers::WithinRel;
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+Case fig4_case() {
+  Case c;  // defaults: n = 20, 350 km circular, α_d = 0.05 s
+  c.initial.pitch_rate = 5e-5;
+  return c;
+}
+
+struct Periods {
+  double lateral, longitudinal;
+};
+
+Periods fig4_periods(double rtol) {
+  Case c = fig4_case();
+  c.integrator.rtol = c.integrator.atol = rtol;
+  const FullModel model = FullModel::from_case(c);
+  const auto run = testing::sample(model, model.initial_state(0.0, 5e-5), 10980.0, 1.0, integrator_settings(c));
+  const auto lateral = mean_period(upward_crossings(run.time, run.lateral));
+  const auto longitudinal = mean_period(upward_crossings(run.time, derivative(run.time, run.longitudinal)));
+  REQUIRE(lateral);
+  REQUIRE(longitudinal);
+  return {*lateral, *longitudinal};
+}
+
+}  // namespace
+
+TEST_CASE("relative equilibrium: every node at rest in the rotating frame", "[full]") {
+  const FullModel model = FullModel::from_case(Case{});
+  const State x = model.initial_state(0.0, 0.0);
+  State dx(x.size());
+  model(x, dx, 0.0);
+  // In the frame rotating at Ω each node's inertial acceleration is the centripetal −Ω² r_i.
+  // Round-off floor: a segment length ~|ρ| ε = 2e-12 m gives a tension error (EA/l_e) 2e-12 =
+  // 2e-10 N, i.e. 1e-10 m/s² on a 2.5 kg bead; we allow 1e-9 m/s², 2.5e-8 of the 0.04 m/s²
+  // gravity-gradient acceleration at S. M (1e6 kg) sees the same force error /4e5.
+  const double W2 = std::pow(model.equilibrium_rate(), 2);
+  const Vec3 rM = model.mother_position(x);
+  const Vec3 aM = dx.segment<3>(model.velocity_index(0));
+  CHECK((aM + W2 * rM).norm() < 1e-12);
+  for (int i = 1; i < model.node_count(); ++i) {
+    const Vec3 rel_acc = dx.segment<3>(model.velocity_index(i));
+    INFO("node " << i);
+    CHECK((rel_acc + W2 * model.relative_position(x, i)).norm() < 1e-9);
+  }
+  // physics.md §3: the centre of mass sits about 10 m below M.
+  double m = 0, moment = 0;
+  for (int i = 0; i < model.node_count(); ++i) {
+    m += model.node_mass(i);
+    if (i) moment += model.node_mass(i) * model.relative_position(x, i).norm();
+  }
+  CHECK_THAT(moment / m, WithinAbs(10.0, 1.0));
+}
+
+TEST_CASE("Fig. 3: the relative equilibrium holds over two orbits", "[full][paper]") {
+  const Case c;
+  const FullModel model = FullModel::from_case(c);
+  const auto run = testing::sample(model, model.initial_state(0.0, 0.0), 10980.0, 10.0, integrator_settings(c));
+  double worst = 0.0;
+  for (double p : run.pitch) worst = std::max(worst, std::abs(p));
+  INFO("max |θ| = " << worst);
+  CHECK(worst < 1e-5);
+}
+
+TEST_CASE("Fig. 4: free lateral and longitudinal periods", "[full][paper]") {
+  const Periods p = fig4_periods(1e-10);
+  INFO("lateral " << p.lateral << " s, longitudinal " << p.longitudinal << " s");
+  CHECK_THAT(p.lateral, WithinRel(3167.3, 0.003));     // paper: 3167.3 s numerical
+  CHECK_THAT(p.longitudinal, WithinRel(89.7, 0.01));   // paper: 89.7 s numerical
+  // The tether's mass adds about m_tether/3 to S: 2π sqrt((m_S + ρl/3) l / EA) = 89.6 s.
+  CHECK_THAT(p.longitudinal, WithinRel(2 * constants::pi * std::sqrt((1000.0 + 50.0 / 3) * 1e4 / 5e4), 0.005));
+}
+
+TEST_CASE("Fig. 4 periods are converged in the tolerance", "[full][convergence]") {
+  const Periods a = fig4_periods(1e-10), b = fig4_periods(5e-11);
+  INFO("lateral " << a.lateral << " vs " << b.lateral << ", longitudinal " << a.longitudinal << " vs "
+                  << b.longitudinal);
+  CHECK_THAT(a.lateral, WithinRel(b.lateral, 1e-4));
+  CHECK_THAT(a.longitudinal, WithinRel(b.longitudinal, 1e-4));
+}
+
+TEST_CASE("energy is conserved without damping", "[full][invariant]") {
+  Case c = fig4_case();
+  c.tether.damping = 0.0;
+  c.integrator.rtol = c.integrator.atol = 1e-11;
+  const FullModel model = FullModel::from_case(c);
+  const State x0 = model.initial_state(0.0, 5e-5);
+  const auto run = testing::sample(model, x0, 10980.0, 10980.0, integrator_settings(c));
+  const auto e0 = model.energy(x0), e1 = model.energy(run.final_state);
+  const double change = (e1.orbit - e0.orbit) + (e1.internal - e0.internal);
+  const double total = e0.orbit + e0.internal;
+  // Scale of the tether's own mechanical energy: the libration kinetic energy
+  // ½ m_S (l θ̇0)² = 125 J. Tolerance 2e-3 of it (0.25 J, 8e-15 of |E| = 3e13 J): an error
+  // of the libration energy at that level changes the pitch amplitude by 0.1%.
+  const double libration = 0.5 * 1000.0 * std::pow(1e4 * 5e-5, 2);
+  INFO("ΔE = " << change << " J of |E| = " << std::abs(total) << " J; orbit part " << e1.orbit - e0.orbit);
+  CHECK(std::abs(change) < 2e-3 * libration);
+  // The check can fail: with α_d = 0.05 s the same run dissipates about 0.7 J, beyond it.
+  Case damped = c;
+  damped.tether.damping = 0.05;
+  const FullModel lossy = FullModel::from_case(damped);
+  const auto lossy_run = testing::sample(lossy, x0, 10980.0, 10980.0, integrator_settings(damped));
+  const auto l1 = lossy.energy(lossy_run.final_state);
+  CHECK((l1.orbit - e0.orbit) + (l1.internal - e0.internal) < -2e-3 * libration);
+}
+
+TEST_CASE("model rejects invalid parameters", "[full]") {
+  Case c;
+  c.model.nodes = 0;
+  CHECK_THROWS_WITH(FullModel::from_case(c), Catch::Contains("model.nodes = 0") && Catch::Contains("[1, 1000]"));
+}

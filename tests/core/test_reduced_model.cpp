@@ -1,0 +1,59 @@
+// Reduced two-DOF model: invariant, equilibrium and agreement with the full model.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "sampled_run.hpp"
+#include "tether/analysis/periods.hpp"
+#include "tether/constants.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/models/reduced_model.hpp"
+#include "tether/settings.hpp"
+
+using namespace tether;
+using Catch::Matchers::WithinRel;
+using Catch::Matchers::WithinAbs;
+
+TEST_CASE("reduced model: the static stretch is an equilibrium", "[reduced]") {
+  const ReducedModel model = ReducedModel::from_case(Case{});
+  const State q = model.initial_state(0.0, 0.0);
+  State dq(q.size());
+  model(q, dq, 0.0);
+  // Force balance of ~1e-1 m/s² terms closes to round-off.
+  CHECK(std::abs(dq[1]) < 1e-14);
+  CHECK(std::abs(dq[3]) < 1e-14);
+  // Static stretch ≈ m_S · 3 n² l / (EA/l) = 7.8 m for the paper's case.
+  CHECK_THAT(model.equilibrium_distance() - 1e4, WithinRel(3 * std::pow(model.parameters().orbit.mean_motion(), 2) *
+                                                             1e4 / model.parameters().stiffness,
+                                                         0.01));
+}
+
+TEST_CASE("reduced model conserves its Jacobi integral on a circular orbit", "[reduced][invariant]") {
+  Case c;
+  c.model.type = ModelType::reduced;
+  c.initial.pitch = 0.3;
+  c.integrator.rtol = c.integrator.atol = 1e-12;
+  for (SpringLaw law : {SpringLaw::two_sided, SpringLaw::tension_only}) {
+    c.model.spring = law;
+    const ReducedModel model = ReducedModel::from_case(c);
+    const State q0 = model.initial_state(0.3, 2e-4);
+    const auto run = testing::sample(model, q0, 4 * 5490.0, 4 * 5490.0, integrator_settings(c));
+    // C ~ 6e7 m²/s²; the libration part is ~ (l θ̇)² ~ 4 m²/s². Require 1e-6 of the libration part.
+    CHECK_THAT(model.jacobi_constant(run.final_state), WithinAbs(model.jacobi_constant(q0), 4e-6));
+  }
+}
+
+TEST_CASE("reduced and full models agree on the lateral period", "[reduced][full][paper]") {
+  Case c;
+  c.initial.pitch_rate = 5e-5;
+  const FullModel full = FullModel::from_case(c);
+  const ReducedModel reduced = ReducedModel::from_case(c);
+  const auto settings = integrator_settings(c);
+  const auto a = testing::sample(full, full.initial_state(0, 5e-5), 10980.0, 1.0, settings);
+  const auto b = testing::sample(reduced, reduced.initial_state(0, 5e-5), 10980.0, 1.0, settings);
+  const auto pa = mean_period(upward_crossings(a.time, a.lateral));
+  const auto pb = mean_period(upward_crossings(b.time, b.lateral));
+  REQUIRE(pa);
+  REQUIRE(pb);
+  INFO("full " << *pa << " s, reduced " << *pb << " s");
+  CHECK_THAT(*pb, WithinRel(*pa, 0.005));
+}
