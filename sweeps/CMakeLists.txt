@@ -1,6 +1,7 @@
 add_executable(tether
   main.cpp
   cli/command_line.cpp
+  commands/bench.cpp
   commands/simulate.cpp
 )
 target_link_libraries(tether PRIVATE tether::analysis Boost::program_options OpenMP::OpenMP_CXX)

@@ -4,17 +4,14 @@
 #include <stdexcept>
 
 #include "tether/constants.hpp"
+#include "tether/environment/gravity.hpp"
+#include "tether/environment/solar.hpp"
 
 namespace tether {
 
 namespace {
 using Positions = Eigen::Map<const Eigen::Matrix3Xd>;
 using MutablePositions = Eigen::Map<Eigen::Matrix3Xd>;
-
-inline Vec3 point_mass_gravity(const Vec3& r, double mu) {
-  const double r2 = r.squaredNorm();
-  return (-mu / (r2 * std::sqrt(r2))) * r;
-}
 
 // −μ (1/|r+ρ| − 1/|r|) without cancellation: μ (2 r·ρ + |ρ|²) / (|r| |r+ρ| (|r| + |r+ρ|)).
 inline double potential_difference(const Vec3& r, const Vec3& rho, double mu) {
@@ -23,7 +20,36 @@ inline double potential_difference(const Vec3& r, const Vec3& rho, double mu) {
 }
 }  // namespace
 
-FullModel::FullModel(const Parameters& p) : p_(p) {
+FullModel::Environment FullModel::Environment::from_case(const Case& c) {
+  const double delta = c.orbit.inclination_deg * constants::pi / 180.0;
+  const double gamma = c.orbit.sun_angle_deg * constants::pi / 180.0;
+  Environment e;
+  e.j2 = c.environment.j2;
+  e.drag = c.environment.drag;
+  e.solar_pressure = c.environment.solar_pressure;
+  e.heating = c.environment.heating;
+  e.j2_coefficient = constants::j2;
+  e.spin_axis = Vec3(0.0, std::sin(delta), std::cos(delta));  // physics.md §2
+  e.earth_rotation = constants::earth_rotation;
+  e.satellite_drag_coefficient = c.satellites.drag_coefficient;
+  e.tether_drag_coefficient = c.tether.drag_coefficient;
+  e.mother_area = c.satellites.mother_area;
+  e.sub_area = c.satellites.sub_area;
+  e.mother_sun_area = c.satellites.mother_sun_area;
+  e.sub_sun_area = c.satellites.sub_sun_area;
+  e.sun_direction = Vec3(std::cos(gamma), std::sin(gamma), 0.0);
+  e.solar_pressure_constant = constants::solar_pressure;
+  e.satellite_reflectivity = c.satellites.reflectivity;
+  e.tether_reflectivity = c.tether.reflectivity;
+  e.thermal = {c.tether.solar_absorptivity, c.tether.ir_absorptivity,     c.tether.emissivity,
+               c.tether.heat_capacity,      c.tether.expansion_coefficient, c.tether.reference_temperature,
+               c.tether.diameter};
+  e.solar_flux = constants::solar_flux;
+  e.earth_temperature = constants::earth_temperature;
+  return e;
+}
+
+FullModel::FullModel(const Parameters& p, const Environment& env) : p_(p), env_(env), density_(env.atmosphere) {
   if (p.beads < 1) throw std::invalid_argument("FullModel: model.nodes must be at least 1");
   if (!(p.mother_mass > 0 && p.sub_mass > 0 && p.linear_density > 0))
     throw std::invalid_argument("FullModel: masses and linear density must be positive");
@@ -37,6 +63,11 @@ FullModel::FullModel(const Parameters& p) : p_(p) {
   for (double m : mass_) inverse_mass_.push_back(1.0 / m);
   natural_length_.assign(n + 1, le);
   natural_length_.front() = natural_length_.back() = 0.5 * le;
+  for (double l0 : natural_length_) inverse_natural_length_.push_back(1.0 / l0);
+  for (double l0 : natural_length_) inverse_heat_capacity_.push_back(1.0 / (env.thermal.heat_capacity * p.linear_density * l0));
+  drag_area_.assign(N, env.thermal.diameter * le);
+  drag_area_.front() = env.mother_area;
+  drag_area_.back() = env.sub_area;
   perigee_dir_ = Vec3(std::cos(p.orbit.omega), std::sin(p.orbit.omega), 0.0);
   normal_dir_ = Vec3::UnitZ();
   quad_dir_ = normal_dir_.cross(perigee_dir_);
@@ -57,7 +88,7 @@ FullModel FullModel::from_case(const Case& c) {
       c.tether.youngs_modulus * c.tether.area,
       c.tether.damping,
       KeplerOrbit::from_perigee(constants::mu_earth, rp, c.orbit.eccentricity, c.orbit.arg_perigee),
-  });
+  }, Environment::from_case(c));
 }
 
 // Relative equilibrium on the local vertical: every node at radius R_i, at rest in a frame
@@ -111,15 +142,29 @@ State FullModel::initial_state(double pitch0, double pitch_rate0) const {
     x.segment<3>(position_index(i)) = rho;
     x.segment<3>(velocity_index(i)) = (frame_rate + pitch_rate0) * normal_dir_.cross(rho);
   }
+  if (env_.heating) x.tail(segment_count()).setConstant(env_.thermal.T_st);
   return x;
 }
 
-double FullModel::segment_tension(const Vec3& d, const Vec3& dv, double natural) const {
-  const double ell = d.norm();
-  const double strain = ell / natural - 1.0;
+// P = EA [(η − 1) + α_d ℓ̇/ℓ_e] with ℓ̇ = (d · ḋ)/ℓ; zero when slack or when it would push.
+// Takes 1/ℓ and 1/ℓ_e: the RHS needs 1/ℓ for the force direction anyway, and divisions are
+// the costliest operations of the segment loop.
+double FullModel::segment_tension(double ell, double inv_ell, double d_dot_dv, double inv_natural) const {
+  const double strain = ell * inv_natural - 1.0;
   if (strain <= 0.0) return 0.0;
-  const double P = p_.axial_stiffness * (strain + p_.damping * d.dot(dv) / (ell * natural));
+  const double P = p_.axial_stiffness * (strain + p_.damping * d_dot_dv * inv_ell * inv_natural);
   return P > 0.0 ? P : 0.0;
+}
+
+Vec3 FullModel::gravity(const Vec3& r, double& radius) const {
+  return environment::gravity_acceleration(r, p_.mu, p_.earth_radius, env_.j2_coefficient, env_.spin_axis, env_.j2,
+                                           radius);
+}
+
+double FullModel::natural_length(const State& x, int segment) const {
+  const double l0 = natural_length_[segment - 1];
+  if (!env_.heating) return l0;
+  return environment::natural_length(l0, env_.thermal.alpha_l, x[temperature_index(segment)], env_.thermal.T_st);
 }
 
 void FullModel::operator()(const State& x, State& dxdt, double) const {
@@ -129,30 +174,69 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   MutablePositions dpos(dxdt.data(), 3, N);
   MutablePositions acc(dxdt.data() + 3 * N, 3, N);
   dpos = vel;
+  const Vec3 rM = pos.col(0), vM = vel.col(0);
+  const Vec3& sun = env_.sun_direction;
 
-  // Forces [N], accumulated in acc: tension pulls each end of a taut segment toward the other.
+  // Forces [N] are accumulated in acc, then turned into accelerations below.
   acc.setZero();
-  Vec3 prev_pos = Vec3::Zero(), prev_vel = Vec3::Zero();  // node 0 relative to itself
+  // Segments: tension pulls each end of a taut segment toward the other; solar pressure and
+  // heating act on lit segments (shadow tested at the segment centre).
+  const bool segment_sunlight = env_.solar_pressure || env_.heating;
   for (int j = 1; j < N; ++j) {
-    const Vec3 cur_pos = pos.col(j), cur_vel = vel.col(j);
-    const Vec3 d = cur_pos - prev_pos;
-    const double P = segment_tension(d, cur_vel - prev_vel, natural_length_[j - 1]);
+    const Vec3 lower = pos.col(j), upper = j > 1 ? Vec3(pos.col(j - 1)) : Vec3::Zero();
+    const Vec3 d = lower - upper;
+    const Vec3 dv = Vec3(vel.col(j)) - (j > 1 ? Vec3(vel.col(j - 1)) : Vec3::Zero());
+    const double ell = d.norm(), inv_ell = 1.0 / ell;
+    const double inv_natural =
+        env_.heating ? 1.0 / environment::natural_length(natural_length_[j - 1], env_.thermal.alpha_l,
+                                                         x[temperature_index(j)], env_.thermal.T_st)
+                     : inverse_natural_length_[j - 1];
+    const double P = segment_tension(ell, inv_ell, d.dot(dv), inv_natural);
     if (P > 0.0) {
-      const Vec3 f = (P / d.norm()) * d;
+      const Vec3 f = (P * inv_ell) * d;
       acc.col(j - 1) += f;
       acc.col(j) -= f;
     }
-    prev_pos = cur_pos;
-    prev_vel = cur_vel;
+    if (!segment_sunlight) continue;
+    const Vec3 centre = rM + 0.5 * (upper + lower);
+    const bool lit = !environment::in_shadow(centre, sun, p_.earth_radius);
+    const double projected = lit ? environment::sunlit_projected_length(d, sun) : 0.0;  // ℓ |sin β|
+    if (env_.solar_pressure && lit) {
+      const Vec3 f = environment::solar_pressure_plate(env_.solar_pressure_constant, env_.tether_reflectivity,
+                                                       env_.thermal.diameter * projected, sun);
+      acc.col(j - 1) += 0.5 * f;
+      acc.col(j) += 0.5 * f;
+    }
+    if (env_.heating) {
+      const double phi_s = env_.thermal.alpha_sr * env_.solar_flux * env_.thermal.diameter * projected;
+      const double phi_e = environment::earth_ir_power(env_.thermal, env_.earth_temperature, ell,
+                                                       environment::view_factor(centre, p_.earth_radius));
+      const double phi_t = environment::emitted_power(env_.thermal, x[temperature_index(j)], ell);
+      dxdt[temperature_index(j)] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[j - 1];
+    }
   }
 
-  // Accelerations: M absolute, the others relative to M.
-  const Vec3 rM = pos.col(0);
-  const Vec3 aM = point_mass_gravity(rM, p_.mu) + inverse_mass_[0] * acc.col(0);
-  acc.col(0) = aM;
-  for (int i = 1; i < N; ++i) {
-    const Vec3 ri = rM + pos.col(i);
-    acc.col(i) = point_mass_gravity(ri, p_.mu) + inverse_mass_[i] * acc.col(i) - aM;
+  // Nodes: gravity (with J2), drag on every node, solar pressure on the lit satellites.
+  // M's acceleration is absolute, the others' relative to M.
+  Vec3 aM = Vec3::Zero();
+  for (int i = 0; i < N; ++i) {
+    const Vec3 r = i ? Vec3(rM + pos.col(i)) : rM;
+    double radius = 0.0;
+    const Vec3 g = gravity(r, radius);
+    Vec3 force = acc.col(i);
+    if (env_.drag) {
+      const Vec3 v = i ? Vec3(vM + vel.col(i)) : vM;
+      const double cd = (i == 0 || i == N - 1) ? env_.satellite_drag_coefficient : env_.tether_drag_coefficient;
+      const Vec3 wind = environment::co_rotating_wind_velocity(r, v, env_.earth_rotation, env_.spin_axis);
+      force += environment::drag_force(wind, density_(radius - p_.earth_radius), cd, drag_area_[i]);
+    }
+    if (env_.solar_pressure && (i == 0 || i == N - 1) && !environment::in_shadow(r, sun, p_.earth_radius)) {
+      const double area = i ? env_.sub_sun_area : env_.mother_sun_area;
+      force += environment::solar_pressure_plate(env_.solar_pressure_constant, env_.satellite_reflectivity, area, sun);
+    }
+    const Vec3 a = g + inverse_mass_[i] * force;
+    if (i == 0) aM = a;
+    acc.col(i) = i ? Vec3(a - aM) : a;
   }
 }
 
@@ -227,9 +311,28 @@ Eigen::VectorXd FullModel::tensions(const State& x) const {
   for (int j = 1; j <= segment_count(); ++j) {
     const Vec3 d = relative_position(x, j) - (j > 1 ? relative_position(x, j - 1) : Vec3::Zero());
     const Vec3 dv = relative_velocity(x, j) - (j > 1 ? relative_velocity(x, j - 1) : Vec3::Zero());
-    P[j - 1] = segment_tension(d, dv, natural_length_[j - 1]);
+    P[j - 1] = segment_tension(d.norm(), 1.0 / d.norm(), d.dot(dv), 1.0 / natural_length(x, j));
   }
   return P;
+}
+
+Eigen::VectorXd FullModel::temperatures(const State& x) const {
+  if (env_.heating) return x.tail(segment_count());
+  return Eigen::VectorXd::Constant(segment_count(), env_.thermal.T_st);
+}
+
+Eigen::VectorXd FullModel::densities(const State& x) const {
+  Eigen::VectorXd rho(node_count());
+  const Vec3 rM = mother_position(x);
+  for (int i = 0; i < node_count(); ++i) {
+    const Vec3 r = i ? Vec3(rM + relative_position(x, i)) : rM;
+    rho[i] = env_.atmosphere.density(r.norm() - p_.earth_radius);
+  }
+  return rho;
+}
+
+bool FullModel::mother_in_shadow(const State& x) const {
+  return environment::in_shadow(mother_position(x), env_.sun_direction, p_.earth_radius);
 }
 
 FullModel::Energy FullModel::energy(const State& x) const {
@@ -244,10 +347,16 @@ FullModel::Energy FullModel::energy(const State& x) const {
     momentum_rel += mass_[i] * rho_dot;
     internal += 0.5 * mass_[i] * rho_dot.squaredNorm() + mass_[i] * potential_difference(rM, rho, p_.mu);
   }
+  if (env_.j2) {
+    for (int i = 0; i < N; ++i) {
+      const Vec3 r = i ? Vec3(rM + relative_position(x, i)) : rM;
+      internal += mass_[i] * environment::j2_potential(r, p_.mu, p_.earth_radius, env_.j2_coefficient, env_.spin_axis);
+    }
+  }
   internal += vM.dot(momentum_rel);
   for (int j = 1; j <= segment_count(); ++j) {
     const Vec3 d = relative_position(x, j) - (j > 1 ? relative_position(x, j - 1) : Vec3::Zero());
-    const double natural = natural_length_[j - 1];
+    const double natural = natural_length(x, j);
     const double strain = d.norm() / natural - 1.0;
     if (strain > 0.0) internal += 0.5 * p_.axial_stiffness * natural * strain * strain;
   }

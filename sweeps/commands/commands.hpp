@@ -5,5 +5,6 @@
 namespace tether::commands {
 
 int simulate(int argc, const char* const* argv);
+int bench(int argc, const char* const* argv);
 
 }  // namespace tether::commands

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "commands.hpp"
@@ -15,6 +16,54 @@
 namespace tether::commands {
 
 namespace {
+
+std::vector<double> index_range(int first, int count) {
+  std::vector<double> v(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) v[static_cast<std::size_t>(i)] = first + i;
+  return v;
+}
+
+// What only the full model has: tensions along the tether, and each perturbation's own
+// quantities when it is switched on.
+struct FullModelSeries {
+  SeriesWriter tension;
+  std::optional<SeriesWriter> temperature, density, eclipse;
+
+  static SeriesWriter coordinates_and_tension(ResultFile& out, const FullModel& m) {
+    out.write_coordinate("/timeseries/segment", index_range(1, m.segment_count()), "",
+                         "segment j, joining node j-1 and node j (node 0 = M, node n+1 = S)");
+    out.write_coordinate("/timeseries/node", index_range(0, m.node_count()), "",
+                         "node i (0 = M, 1..n = beads, n+1 = S)");
+    return out.matrix_series("/timeseries/tension", "N", "Kelvin-Voigt tension of each segment", "/timeseries/time",
+                             "/timeseries/segment", static_cast<hsize_t>(m.segment_count()));
+  }
+
+  FullModelSeries(ResultFile& out, const FullModel& m) : tension(coordinates_and_tension(out, m)) {
+    const auto& env = m.environment();
+    if (env.heating)
+      temperature.emplace(out.matrix_series("/timeseries/temperature", "K", "segment temperature",
+                                            "/timeseries/time", "/timeseries/segment",
+                                            static_cast<hsize_t>(m.segment_count())));
+    if (env.drag)
+      density.emplace(out.matrix_series("/timeseries/density", "kg/m^3", "air density at each node's altitude",
+                                        "/timeseries/time", "/timeseries/node",
+                                        static_cast<hsize_t>(m.node_count())));
+    if (env.heating || env.solar_pressure)
+      eclipse.emplace(out.series("/timeseries/eclipse", "", "1 while M is in the Earth's cylindrical shadow, else 0",
+                                 "/timeseries/time"));
+  }
+  void append(const FullModel& m, const State& x) {
+    tension.append(m.tensions(x));
+    if (temperature) temperature->append(m.temperatures(x));
+    if (density) density->append(m.densities(x));
+    if (eclipse) eclipse->append(m.mother_in_shadow(x) ? 1.0 : 0.0);
+  }
+  void flush() {
+    tension.flush();
+    for (auto* s : {&temperature, &density, &eclipse})
+      if (*s) (*s)->flush();
+  }
+};
 
 template <class Model>
 int run(const cli::CommandLine& cl, const Model& model, const std::string& model_name) {
@@ -35,14 +84,16 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   SeriesWriter anomaly = out.series("/timeseries/true_anomaly", "rad", "true anomaly ν of M", "/timeseries/time");
   std::optional<SeriesWriter> state;
   if (c.output.full_state) {
-    std::vector<double> index(static_cast<std::size_t>(model.dimension()));
-    for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<double>(i);
-    out.write_coordinate("/timeseries/state_index", index, "", "index into the state vector (see README: state layout)");
+    out.write_coordinate("/timeseries/state_index", index_range(0, static_cast<int>(model.dimension())), "",
+                         "index into the state vector (see README: state layout)");
     state.emplace(out.matrix_series("/timeseries/state", "SI", "full state vector", "/timeseries/time",
                                     "/timeseries/state_index", static_cast<hsize_t>(model.dimension())));
   }
 
-  // Kept in memory only for the end-of-run summary; two doubles per sample.
+  std::optional<FullModelSeries> extras;
+  if constexpr (std::is_same_v<Model, FullModel>) extras.emplace(out, model);
+
+  // Kept in memory only for the end-of-run summary; three doubles per sample.
   std::vector<double> ts, lat, lon;
   const State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
   int status = 0;
@@ -58,6 +109,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                          longitudinal.append(model.longitudinal(x, t));
                          anomaly.append(model.true_anomaly(x, t));
                          if (state) state->append(x);
+                         if constexpr (std::is_same_v<Model, FullModel>) extras->append(model, x);
                          ts.push_back(t);
                          lat.push_back(model.lateral(x, t));
                          lon.push_back(model.longitudinal(x, t));
@@ -69,6 +121,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   }
   for (SeriesWriter* s : {&time, &pitch, &pitch_rate, &out_of_plane, &lateral, &longitudinal, &anomaly}) s->flush();
   if (state) state->flush();
+  if (extras) extras->flush();
   out.set_attribute("/", "status", failure.empty() ? std::string("ok") : "failed: " + failure);
   out.commit();
 

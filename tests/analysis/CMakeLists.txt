@@ -1,1 +1,6 @@
-
+tether_test_suite(test_analysis
+  test_jacobian.cpp
+  test_poincare.cpp
+  test_lyapunov.cpp
+  test_orbit_diagram.cpp
+)

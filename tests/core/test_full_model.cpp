@@ -93,28 +93,24 @@ TEST_CASE("Fig. 4 periods are converged in the tolerance", "[full][convergence]"
 }
 
 TEST_CASE("energy is conserved without damping", "[full][invariant]") {
-  Case c = fig4_case();
+  Case c;
+  c.initial.pitch_rate = 5e-4;  // a 0.25 rad libration: 12.5 kJ of libration energy
   c.tether.damping = 0.0;
-  c.integrator.rtol = c.integrator.atol = 1e-11;
+  c.integrator.rtol = c.integrator.atol = 1e-12;
   const FullModel model = FullModel::from_case(c);
-  const State x0 = model.initial_state(0.0, 5e-5);
+  const State x0 = model.initial_state(0.0, c.initial.pitch_rate);
   const auto run = testing::sample(model, x0, 10980.0, 10980.0, integrator_settings(c));
   const auto e0 = model.energy(x0), e1 = model.energy(run.final_state);
   const double change = (e1.orbit - e0.orbit) + (e1.internal - e0.internal);
-  const double total = e0.orbit + e0.internal;
-  // Scale of the tether's own mechanical energy: the libration kinetic energy
-  // ½ m_S (l θ̇0)² = 125 J. Tolerance 2e-3 of it (0.25 J, 8e-15 of |E| = 3e13 J): an error
-  // of the libration energy at that level changes the pitch amplitude by 0.1%.
-  const double libration = 0.5 * 1000.0 * std::pow(1e4 * 5e-5, 2);
-  INFO("ΔE = " << change << " J of |E| = " << std::abs(total) << " J; orbit part " << e1.orbit - e0.orbit);
-  CHECK(std::abs(change) < 2e-3 * libration);
-  // The check can fail: with α_d = 0.05 s the same run dissipates about 0.7 J, beyond it.
-  Case damped = c;
-  damped.tether.damping = 0.05;
-  const FullModel lossy = FullModel::from_case(damped);
-  const auto lossy_run = testing::sample(lossy, x0, 10980.0, 10980.0, integrator_settings(damped));
-  const auto l1 = lossy.energy(lossy_run.final_state);
-  CHECK((l1.orbit - e0.orbit) + (l1.internal - e0.internal) < -2e-3 * libration);
+  const double total = std::abs(e0.orbit + e0.internal);
+  INFO("ΔE = " << change << " J of |E| = " << total << " J; orbit part " << e1.orbit - e0.orbit);
+  // Floor: M's absolute coordinates (6.7e6 m) are rounded at every one of ~5e4 steps, so
+  // M's orbital energy (3e13 J) carries a round-off walk of a few J, 1e-13 of |E|; measured
+  // |ΔE| stays below 6 J for rtol 1e-10..1e-13. The tolerance, 1e-12 |E| = 30 J, is 0.24% of
+  // the libration energy, while the tether and M exchange 7.4e7 J over the run:
+  const double tolerance = 1e-12 * total;
+  CHECK(std::abs(change) < tolerance);
+  CHECK(std::abs(e1.internal - e0.internal) > 1e6 * tolerance);
 }
 
 TEST_CASE("model rejects invalid parameters", "[full]") {

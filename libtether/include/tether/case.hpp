@@ -55,6 +55,11 @@ struct Case {
     double sub_mass = 1.0e3;         // m_S [kg]
     double mother_area = 100.0;      // S_M [m^2]
     double sub_area = 1.0;           // S_S [m^2]
+    // Sun-facing (solar-panel) areas for radiation pressure, cos γ = 1. Not in physics.md,
+    // which uses the frontal area for both; S_S,sun is calibrated to the paper's 0.20 m
+    // lateral SRP amplitude (results/REPRODUCTION.md).
+    double mother_sun_area = 100.0;  // [m^2]
+    double sub_sun_area = 50.0;      // [m^2]
     double drag_coefficient = 2.2;   // C_D [-]
     double reflectivity = 0.5;       // α_r [-]
   } satellites;

@@ -37,10 +37,37 @@ struct AtmosphereModel {
   double H_r = 37.4e3;     // scale height at h_r [m]
 
   // Density at geometric altitude h [m] -> [kg/m³].
-  double density(double h) const noexcept {
-    return rho_r * std::pow(1.0 + mu_r * (h - h_r) / H_r, -(1.0 + 1.0 / mu_r));
-  }
+  double density(double h) const noexcept;
 };
+
+// AtmosphereModel::density with its constants folded, for the hot path (once per node per
+// RHS call). The exponent −(1 + 1/μ_r) is −11 for the paper's μ_r = 0.1: an integral exponent
+// is raised by repeated squaring, since std::pow costs more than the rest of the drag kernel.
+class DensityProfile {
+ public:
+  explicit DensityProfile(const AtmosphereModel& m)
+      : rho_r_(m.rho_r), slope_(m.mu_r / m.H_r), h_r_(m.h_r), exponent_(-(1.0 + 1.0 / m.mu_r)) {
+    const double whole = std::round(exponent_);
+    integral_ = whole == exponent_ && std::abs(whole) <= 64.0;
+    power_ = integral_ ? static_cast<unsigned>(std::abs(whole)) : 0u;
+  }
+
+  double operator()(double h) const noexcept {
+    const double base = 1.0 + slope_ * (h - h_r_);
+    if (!integral_) return rho_r_ * std::pow(base, exponent_);
+    double power = 1.0, factor = base;
+    for (unsigned n = power_; n; n >>= 1, factor *= factor)
+      if (n & 1u) power *= factor;
+    return exponent_ < 0.0 ? rho_r_ / power : rho_r_ * power;
+  }
+
+ private:
+  double rho_r_, slope_, h_r_, exponent_;
+  bool integral_;
+  unsigned power_;
+};
+
+inline double AtmosphereModel::density(double h) const noexcept { return DensityProfile(*this)(h); }
 
 // Velocity relative to the co-rotating atmosphere, v - ω_E k × r  [m/s].
 inline Vec3 co_rotating_wind_velocity(const Vec3& r, const Vec3& v, double omega_e, const Vec3& k) noexcept {

@@ -50,8 +50,8 @@ struct ThermalParameters {
 
 // f = ½[1 - sqrt(1 - (R_E/|r_c|)²)] [-]; ½ at the surface, → (R_E/r)²/4 far away.
 inline double view_factor(const Vec3& r_c, double re) noexcept {
-  const double ratio = re / r_c.norm();
-  return 0.5 * (1.0 - std::sqrt(1.0 - ratio * ratio));
+  const double ratio2 = re * re / r_c.squaredNorm();  // (R_E/|r_c|)², without a square root
+  return 0.5 * (1.0 - std::sqrt(1.0 - ratio2));
 }
 
 // φ_s = α_sr I_s d ℓ |sin β| [W], unmasked (the caller zeroes it in shadow).

@@ -15,11 +15,19 @@
 //   x = [ r_M, ρ_1 .. ρ_{n+1} | v_M, ρ̇_1 .. ρ̇_{n+1} | T_1 .. T_{n+1} (heating only) ]
 //   (3N positions [m], 3N velocities [m/s], n+1 segment temperatures [K]).
 // Orbital frame o-xyz at M: y = r̂_M, z = ĥ_M, x = y × z; pitch θ = atan2(ρ_x, −ρ_y).
+//
+// Space environment (physics.md §4), each switched on in Environment and applied as one
+// loop over nodes or segments inside the RHS (a switched-off term costs one branch):
+//   J2 gravity on every node; drag on M, S (satellite areas) and beads (S = d l_e);
+//   solar pressure on lit satellites and on lit segments (split half to each end node);
+//   heating: segment temperature states and thermal expansion of the natural lengths.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
 #include "tether/case.hpp"
+#include "tether/environment/atmosphere.hpp"
+#include "tether/environment/heating.hpp"
 #include "tether/kepler.hpp"
 #include "tether/system.hpp"
 
@@ -40,11 +48,28 @@ class FullModel {
     KeplerOrbit orbit;       // M's initial osculating orbit (perigee at t = 0)
   };
 
-  explicit FullModel(const Parameters& p);
+  struct Environment {
+    bool j2 = false, drag = false, solar_pressure = false, heating = false;
+    double j2_coefficient;           // J2 [-]
+    Vec3 spin_axis;                  // k, unit [-]
+    double earth_rotation;           // ω_E [rad/s] (0: non-rotating atmosphere)
+    environment::AtmosphereModel atmosphere;
+    double satellite_drag_coefficient, tether_drag_coefficient;  // C_D [-]
+    double mother_area, sub_area;    // frontal (drag) areas S_M, S_S [m^2]
+    double mother_sun_area, sub_sun_area;  // sun-facing (solar pressure) areas [m^2]
+    Vec3 sun_direction;              // e_sun, unit, from Earth toward the Sun [-]
+    double solar_pressure_constant;  // P_sun [N/m^2]
+    double satellite_reflectivity, tether_reflectivity;  // α_r [-]
+    environment::ThermalParameters thermal;  // includes the diameter d used by drag and SRP
+    double solar_flux, earth_temperature;    // I_s [W/m^2], T_e [K]
+    static Environment from_case(const Case& c);  // all switched as the case says
+  };
+
+  explicit FullModel(const Parameters& p, const Environment& env);
   static FullModel from_case(const Case& c);
 
   // --- the system interface --------------------------------------------------------
-  Eigen::Index dimension() const { return 6 * node_count(); }
+  Eigen::Index dimension() const { return 6 * node_count() + (env_.heating ? segment_count() : 0); }
   void operator()(const State& x, State& dxdt, double t) const;
   // Perigee passage: upward zero crossings of sin(u − ω), u = M's argument of latitude.
   double section(const State& x, double t) const;
@@ -61,8 +86,11 @@ class FullModel {
   // Position and velocity of node i ≥ 1 relative to M.
   Vec3 relative_position(const State& x, int node) const { return x.segment<3>(position_index(node)); }
   Vec3 relative_velocity(const State& x, int node) const { return x.segment<3>(velocity_index(node)); }
+  Eigen::Index temperature_index(int segment) const { return 6 * node_count() + segment - 1; }
   double node_mass(int node) const { return mass_[node]; }
+  // Natural length at the reference temperature, and at the state's temperature.
   double natural_length(int segment) const { return natural_length_[segment - 1]; }
+  double natural_length(const State& x, int segment) const;
 
   // --- initial state -----------------------------------------------------------------
   // The relative equilibrium on the local vertical at perigee (solved, physics.md §3),
@@ -81,25 +109,36 @@ class FullModel {
   double lateral(const State& x, double t) const;       // ρ_x of S [m]
   double longitudinal(const State& x, double t) const;  // |ρ_S| − equilibrium distance [m]
   Eigen::VectorXd tensions(const State& x) const;       // P_j, j = 1..n+1 [N]
+  Eigen::VectorXd temperatures(const State& x) const;   // T_j [K] (T_st without heating)
+  Eigen::VectorXd densities(const State& x) const;      // ρ_a at each node's altitude [kg/m^3]
+  bool mother_in_shadow(const State& x) const;
 
-  // Invariant: total mechanical energy in the inertial frame (kinetic + gravitational +
-  // elastic), split as orbit + internal so that its change is computed without the
-  // cancellation of two 3e13 J numbers: ΔE = Δorbit + Δinternal.
+  // Invariant (no damping, drag, solar pressure or heating; J2 included since its field is
+  // static in the inertial frame): kinetic + gravitational + elastic energy, split as
+  // orbit + internal so that its change is computed without the cancellation of two
+  // 3e13 J numbers: ΔE = Δorbit + Δinternal.
   struct Energy {
     double orbit;     // ½ m_tot |v_M|² − m_tot μ/|r_M| [J]
     double internal;  // the rest: relative kinetic, gravity difference, elastic [J]
   };
   Energy energy(const State& x) const;
   const Parameters& parameters() const { return p_; }
+  const Environment& environment() const { return env_; }
 
  private:
-  double segment_tension(const Vec3& d, const Vec3& dv, double natural) const;
+  double segment_tension(double length, double inv_length, double d_dot_dv, double inv_natural) const;
+  Vec3 gravity(const Vec3& r, double& radius) const;
   void solve_equilibrium();
 
   Parameters p_;
+  Environment env_;
+  environment::DensityProfile density_;
   std::vector<double> mass_;            // per node [kg]
   std::vector<double> inverse_mass_;    // per node [1/kg]
-  std::vector<double> natural_length_;  // per segment [m]
+  std::vector<double> natural_length_;  // per segment, at T_st [m]
+  std::vector<double> inverse_natural_length_;  // per segment [1/m]
+  std::vector<double> drag_area_;       // per node [m^2]
+  std::vector<double> inverse_heat_capacity_;  // per segment, 1/(c_t m_j) [K/J]
   std::vector<double> eq_depth_;        // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;

@@ -1,0 +1,325 @@
+#pragma once
+// Poincaré sections as located events, and the stroboscopic map.
+//
+// A section is a smooth scalar g(x, t); an event is a zero crossing of g in the chosen
+// direction (upward: g goes from < 0 to >= 0; downward: from > 0 to <= 0; both). The
+// section is either a hyperplane, g = n·x − c, or the system's own `section(x, t)`
+// (HasSection; perigee passage for the tether models), or any callable double(x, t).
+//
+// Location: g is evaluated at the end of every accepted step of the Dormand–Prince dense
+// output integrator; a sign change between consecutive steps brackets a crossing, which is
+// then refined to machine precision in t by Brent's method on g(x̃(t), t), where x̃ is the
+// step's dense-output interpolant (4th order, as accurate as the steps themselves). The
+// crossing state is x̃(t*), never the nearest step. [Brent, Algorithms for Minimization
+// without Derivatives, 1973, ch. 4; Hairer, Nørsett & Wanner, Solving ODEs I, §II.6.]
+//
+// Limitation: two crossings inside one step cancel and go unseen. Bound the step
+// (IntegratorSettings::max_step) below about half the shortest return time to the section.
+// A start exactly on the section (g(x0, t0) = 0) is not counted as a crossing.
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "tether/analysis/status.hpp"
+#include "tether/integrator.hpp"
+#include "tether/system.hpp"
+
+namespace tether::analysis {
+
+enum class Direction { upward = 1, downward = -1, both = 0 };
+
+// g(x, t) = normal·x − offset
+struct Hyperplane {
+  State normal;
+  double offset = 0.0;
+  double operator()(const State& x, double /*t*/) const { return normal.dot(x) - offset; }
+};
+
+template <class F>
+concept SectionFunction = std::regular_invocable<const F&, const State&, double> &&
+                          std::convertible_to<std::invoke_result_t<const F&, const State&, double>, double>;
+
+struct PoincareOptions {
+  Direction direction = Direction::upward;
+  long max_crossings = 1000;  // recorded crossings after which the scan stops (>= 0)
+  double t_max = std::numeric_limits<double>::infinity();  // absolute end time of the scan
+  long transient_crossings = 0;  // crossings counted but not recorded before the first recorded one
+};
+
+struct PoincareResult {
+  std::vector<double> times;   // crossing (or sampling) times
+  std::vector<State> states;   // full states at those times
+  double final_time = std::numeric_limits<double>::quiet_NaN();  // where the scan stopped
+  State final_state;           // state at final_time (empty after an integration failure)
+  Status status = Status::ok;
+  std::string message;
+};
+
+namespace detail {
+
+// Brent's method for a root of g in the bracket [a, b], g(a)·g(b) <= 0, to |Δt| <= tol
+// (plus 2ε|t|). Returns the iterate with the smallest |g| (Brent 1973, routine `zero`).
+template <class G>
+double brent_root(G&& g, double a, double b, double ga, double gb, double tol) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  double c = a, gc = ga;
+  double d = b - a, e = d;
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    if ((gb > 0.0 && gc > 0.0) || (gb < 0.0 && gc < 0.0)) {
+      c = a;
+      gc = ga;
+      d = e = b - a;
+    }
+    if (std::abs(gc) < std::abs(gb)) {  // keep b the best estimate
+      a = b;
+      b = c;
+      c = a;
+      ga = gb;
+      gb = gc;
+      gc = ga;
+    }
+    const double tol1 = 2.0 * eps * std::abs(b) + 0.5 * tol;
+    const double xm = 0.5 * (c - b);
+    if (std::abs(xm) <= tol1 || gb == 0.0) return b;
+    if (std::abs(e) >= tol1 && std::abs(ga) > std::abs(gb)) {
+      // inverse quadratic interpolation, or the secant when only two points are distinct
+      const double s = gb / ga;
+      double p, q;
+      if (a == c) {
+        p = 2.0 * xm * s;
+        q = 1.0 - s;
+      } else {
+        const double qq = ga / gc;
+        const double r = gb / gc;
+        p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+        q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+      }
+      if (p > 0.0) q = -q;
+      p = std::abs(p);
+      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {  // interpolation would leave the bracket or converge too slowly: bisect
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    ga = gb;
+    b += std::abs(d) > tol1 ? d : std::copysign(tol1, xm);
+    gb = g(b);
+  }
+  return b;
+}
+
+inline bool is_crossing(double g_before, double g_after, Direction direction) {
+  const bool up = g_before < 0.0 && g_after >= 0.0;
+  const bool down = g_before > 0.0 && g_after <= 0.0;
+  switch (direction) {
+    case Direction::upward: return up;
+    case Direction::downward: return down;
+    case Direction::both: return up || down;
+  }
+  return false;
+}
+
+// Walks a DenseIntegrator step by step and reports successive crossings of a section.
+// The integrator must be initialised; IntegrationError propagates to the caller.
+template <System S, SectionFunction Section>
+class SectionScanner {
+ public:
+  SectionScanner(DenseIntegrator<S>& integrator, const Section& section, Direction direction)
+      : integrator_(integrator), section_(section), direction_(direction),
+        g_prev_(section_(integrator.current_state(), integrator.current_time())) {}
+
+  // Advances to the next crossing at a time <= t_max. On success returns true and, if
+  // `refine`, sets (t, x) to the located crossing; with refine = false only the bracketing
+  // step is found (enough for counting transient crossings). Returns false, with the
+  // integrator at or beyond t_max, when t_max comes first.
+  bool next(double t_max, bool refine, double& t, State& x) {
+    while (integrator_.current_time() < t_max) {
+      integrator_.step();
+      const double t0 = integrator_.previous_time();
+      const double t1 = integrator_.current_time();
+      const double g0 = g_prev_;
+      const double g1 = section_(integrator_.current_state(), t1);
+      g_prev_ = g1;
+      if (!is_crossing(g0, g1, direction_)) continue;
+      if (!refine) {
+        if (t1 <= t_max) return true;  // the crossing lies in (t0, t1], so before t_max
+        // the crossing may lie on either side of t_max: locate it to decide
+      }
+      const auto g_at = [&](double tau) {
+        integrator_.state_at(tau, scratch_);
+        return static_cast<double>(section_(static_cast<const State&>(scratch_), tau));
+      };
+      const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(t0), std::abs(t1), t1 - t0});
+      const double tc = g1 == 0.0 ? t1 : brent_root(g_at, t0, t1, g0, g1, tol);
+      if (tc > t_max) return false;
+      t = tc;
+      if (refine) integrator_.state_at(tc, x);
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  DenseIntegrator<S>& integrator_;
+  const Section& section_;
+  Direction direction_;
+  double g_prev_;
+  State scratch_;
+};
+
+}  // namespace detail
+
+// Crossings of `section` along the trajectory from (x0, t0).
+template <System S, SectionFunction Section>
+PoincareResult poincare_section(const S& sys, const State& x0, double t0, const Section& section,
+                                const IntegratorSettings& settings, const PoincareOptions& options = {}) {
+  PoincareResult result;
+  const auto invalid = [&](std::string message) {
+    result.status = Status::invalid_argument;
+    result.message = std::move(message);
+    return result;
+  };
+  if (x0.size() != sys.dimension()) {
+    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
+                   std::to_string(sys.dimension()));
+  }
+  if constexpr (std::is_same_v<Section, Hyperplane>) {
+    if (section.normal.size() != x0.size()) {
+      return invalid("hyperplane normal size " + std::to_string(section.normal.size()) +
+                     " differs from the system dimension " + std::to_string(x0.size()));
+    }
+  }
+  if (options.max_crossings < 0) return invalid(detail::describe("max_crossings", options.max_crossings, "[0, inf)"));
+  if (options.transient_crossings < 0) {
+    return invalid(detail::describe("transient_crossings", options.transient_crossings, "[0, inf)"));
+  }
+  if (!(options.t_max >= t0)) return invalid(detail::describe("t_max", options.t_max, "[t0, inf]"));
+
+  DenseIntegrator<S> integrator(sys, settings);
+  integrator.initialize(x0, t0);
+  detail::SectionScanner<S, Section> scanner(integrator, section, options.direction);
+  result.times.reserve(static_cast<std::size_t>(std::min(options.max_crossings, 100000L)));
+  result.states.reserve(result.times.capacity());
+  try {
+    double t = t0;
+    State x;
+    long skipped = 0;
+    bool reached_t_max = false;
+    while (skipped < options.transient_crossings) {
+      if (!scanner.next(options.t_max, false, t, x)) {
+        reached_t_max = true;
+        break;
+      }
+      ++skipped;
+    }
+    while (!reached_t_max && static_cast<long>(result.times.size()) < options.max_crossings) {
+      if (!scanner.next(options.t_max, true, t, x)) {
+        reached_t_max = true;
+        break;
+      }
+      result.times.push_back(t);
+      result.states.push_back(x);
+    }
+    if (reached_t_max) {
+      result.final_time = options.t_max;
+      if (integrator.current_time() > options.t_max) {
+        integrator.state_at(options.t_max, result.final_state);
+      } else {
+        result.final_time = integrator.current_time();  // t_max == t0
+        result.final_state = integrator.current_state();
+      }
+      result.message = "t_max reached after " + std::to_string(result.times.size()) + " recorded crossings";
+    } else {
+      result.final_time = result.times.empty() ? integrator.current_time() : result.times.back();
+      result.final_state = result.states.empty() ? integrator.current_state() : result.states.back();
+      result.message = "recorded " + std::to_string(result.times.size()) + " crossings";
+    }
+  } catch (const IntegrationError& e) {
+    result.status = Status::integration_failed;
+    result.message = e.what();
+    result.final_time = e.time();
+    result.final_state.resize(0);
+  }
+  return result;
+}
+
+// Crossings of the system's own section, sys.section(x, t).
+template <System S>
+  requires HasSection<S>
+PoincareResult poincare_section(const S& sys, const State& x0, double t0, const IntegratorSettings& settings,
+                                const PoincareOptions& options = {}) {
+  const auto section = [&sys](const State& x, double t) { return static_cast<double>(sys.section(x, t)); };
+  return poincare_section(sys, x0, t0, section, settings, options);
+}
+
+struct StroboscopicOptions {
+  long count = 100;             // samples recorded
+  long transient_periods = 0;   // periods integrated before the first recorded sample
+};
+
+// Stroboscopic map: samples at t_k = t0 + k·T for k = transient_periods + 1, ...,
+// transient_periods + count (x0 itself, k = 0, is the seed and not recorded). t_k is
+// computed as t0 + k·T, so no error accumulates in the sampling times.
+template <System S>
+PoincareResult stroboscopic_map(const S& sys, const State& x0, double t0, double period,
+                                const IntegratorSettings& settings, const StroboscopicOptions& options = {}) {
+  PoincareResult result;
+  const auto invalid = [&](std::string message) {
+    result.status = Status::invalid_argument;
+    result.message = std::move(message);
+    return result;
+  };
+  if (x0.size() != sys.dimension()) {
+    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
+                   std::to_string(sys.dimension()));
+  }
+  if (!(period > 0.0) || !std::isfinite(period)) return invalid(detail::describe("period", period, "(0, inf)"));
+  if (options.count < 0) return invalid(detail::describe("count", options.count, "[0, inf)"));
+  if (options.transient_periods < 0) {
+    return invalid(detail::describe("transient_periods", options.transient_periods, "[0, inf)"));
+  }
+
+  DenseIntegrator<S> integrator(sys, settings);
+  integrator.initialize(x0, t0);
+  result.times.reserve(static_cast<std::size_t>(options.count));
+  result.states.reserve(static_cast<std::size_t>(options.count));
+  result.final_time = t0;
+  result.final_state = x0;
+  try {
+    State x;
+    for (long k = options.transient_periods + 1; k <= options.transient_periods + options.count; ++k) {
+      const double t = t0 + static_cast<double>(k) * period;
+      while (integrator.current_time() < t) integrator.step();
+      integrator.state_at(t, x);
+      result.times.push_back(t);
+      result.states.push_back(x);
+    }
+    if (!result.times.empty()) {
+      result.final_time = result.times.back();
+      result.final_state = result.states.back();
+    }
+    result.message = "recorded " + std::to_string(result.times.size()) + " samples";
+  } catch (const IntegrationError& e) {
+    result.status = Status::integration_failed;
+    result.message = e.what();
+    result.final_time = e.time();
+    result.final_state.resize(0);
+  }
+  return result;
+}
+
+}  // namespace tether::analysis

@@ -1,0 +1,116 @@
+// `tether bench`: the performance figures of results/BENCHMARKS.md, measured on this machine.
+//   - ns per RHS evaluation of the full model (n from the case), ideal and with every
+//     perturbation on, and of the reduced model;
+//   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance.
+// Each figure is the median of several repetitions.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "commands.hpp"
+#include "tether/integrator.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/models/reduced_model.hpp"
+#include "tether/settings.hpp"
+
+namespace tether::commands {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <class Model>
+double ns_per_rhs(const Model& model, const State& x0) {
+  State x = x0, dx(x0.size());
+  volatile double sink = 0.0;
+  std::vector<double> samples;
+  const int calls = 200000;
+  for (int rep = 0; rep < 7; ++rep) {
+    const auto start = Clock::now();
+    for (int k = 0; k < calls; ++k) {
+      x[3] += 1e-12;  // keep the compiler from hoisting the call
+      model(x, dx, 0.0);
+      sink = sink + dx[4];
+    }
+    samples.push_back(std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls);
+  }
+  return median(samples);
+}
+
+template <class Model>
+struct Counted {
+  const Model* model;
+  long* calls;
+  Eigen::Index dimension() const { return model->dimension(); }
+  void operator()(const State& x, State& dx, double t) const {
+    ++*calls;
+    (*model)(x, dx, t);
+  }
+};
+
+}  // namespace
+
+int bench(int argc, const char* const* argv) {
+  cli::CommandLine cl = cli::parse(argc, argv);
+  if (cl.help) {
+    std::cout << "tether bench [CASE.ini] [--key=value ...]\n"
+                 "  Prints ns per RHS evaluation (full model ideal and with all perturbations, reduced model)\n"
+                 "  and the wall time of the Fig. 4 two-orbit run (initial.pitch_rate = 5e-5 unless set).\n";
+    return 0;
+  }
+  Case c = cl.config;
+  if (c.initial.pitch_rate == 0.0) c.initial.pitch_rate = 5e-5;
+  Case all = c;
+  all.environment = {true, true, true, true};
+  Case reduced = c;
+  reduced.model.type = ModelType::reduced;
+
+  const FullModel ideal_model = FullModel::from_case(c), all_model = FullModel::from_case(all);
+  const ReducedModel reduced_model = ReducedModel::from_case(reduced);
+  const double t_ideal = ns_per_rhs(ideal_model, ideal_model.initial_state(0.0, c.initial.pitch_rate));
+  const double t_all = ns_per_rhs(all_model, all_model.initial_state(0.0, c.initial.pitch_rate));
+  const double t_reduced = ns_per_rhs(reduced_model, reduced_model.initial_state(0.0, c.initial.pitch_rate));
+
+  struct Single {
+    const char* name;
+    bool Case::Environment::*flag;
+  };
+  std::vector<std::pair<const char*, double>> singles;
+  for (const Single s : {Single{"j2", &Case::Environment::j2}, Single{"drag", &Case::Environment::drag},
+                         Single{"solar_pressure", &Case::Environment::solar_pressure},
+                         Single{"heating", &Case::Environment::heating}}) {
+    Case one = c;
+    one.environment.*s.flag = true;
+    const FullModel m = FullModel::from_case(one);
+    singles.emplace_back(s.name, ns_per_rhs(m, m.initial_state(0.0, c.initial.pitch_rate)));
+  }
+
+  std::vector<double> walls;
+  long calls = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    calls = 0;
+    const Counted<FullModel> counted{&ideal_model, &calls};
+    const auto start = Clock::now();
+    integrate_observed(counted, ideal_model.initial_state(0.0, c.initial.pitch_rate), 0.0, c.output.duration,
+                       c.output.interval, integrator_settings(c), [](double, const State&) { return true; });
+    walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  std::printf("tether bench (n = %d, rtol = %g, atol = %g)\n", c.model.nodes, c.integrator.rtol, c.integrator.atol);
+  std::printf("  full model RHS, ideal:              %8.1f ns/call\n", t_ideal);
+  std::printf("  full model RHS, all perturbations:  %8.1f ns/call  (%.2fx ideal)\n", t_all, t_all / t_ideal);
+  for (const auto& [name, t] : singles)
+    std::printf("    %-16s alone:                %8.1f ns/call  (%.2fx ideal)\n", name, t, t / t_ideal);
+  std::printf("  reduced model RHS:                  %8.1f ns/call\n", t_reduced);
+  std::printf("  Fig. 4 run, %.0f s simulated:       %8.3f s wall, %ld RHS calls (%.1f ns/call incl. stepper)\n",
+              c.output.duration, median(walls), calls, median(walls) / static_cast<double>(calls) * 1e9);
+  return 0;
+}
+
+}  // namespace tether::commands
