@@ -1,6 +1,7 @@
 add_executable(tether
   main.cpp
   cli/command_line.cpp
+  commands/atmosphere.cpp
   commands/bench.cpp
   commands/simulate.cpp
 )

@@ -107,7 +107,7 @@ void print_keys(std::ostream& out, const Case& defaults) {
       out << "\n[" << section << "]\n";
     }
     out << "  --" << std::left << std::setw(34) << k.full_name() << " " << k.meaning << "\n"
-        << "    " << std::setw(34) << "" << "unit " << k.unit << ", default " << k.get(defaults) << ", "
+        << "     " << std::setw(34) << "" << "unit " << k.unit << ", default " << k.get(defaults) << ", "
         << k.range_text() << "\n";
   }
 }

@@ -6,5 +6,6 @@ namespace tether::commands {
 
 int simulate(int argc, const char* const* argv);
 int bench(int argc, const char* const* argv);
+int atmosphere(int argc, const char* const* argv);
 
 }  // namespace tether::commands

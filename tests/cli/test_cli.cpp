@@ -1,0 +1,117 @@
+// The `tether` command line as a user meets it: exit statuses, error messages, output files.
+#include <H5Cpp.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& arguments) {
+  const std::string command = std::string(TETHER_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  const int raw = pclose(pipe);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("tether-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST_CASE("bad input exits 2, names key, value and range, and writes nothing", "[cli]") {
+  struct Case {
+    const char* arguments;
+    const char* expected;  // a fragment the message must contain
+  };
+  const Case cases[] = {
+      {"--orbit.eccentricity=1", "orbit.eccentricity = 1 is not allowed: expected a number in [0, 1)"},
+      {"--orbit.eccentricity=1.5", "orbit.eccentricity = 1.5 is not allowed: expected a number in [0, 1)"},
+      {"--model.nodes=0", "model.nodes = 0 is not allowed: expected an integer in [1, 1000]"},
+      {"--satellites.sub_mass=-1", "satellites.sub_mass = -1 is not allowed: expected a number in (0, inf]"},
+      {"--tether.length=nan", "tether.length = nan is not allowed"},
+      {"--orbit.perigee_altitude=90e3", "orbit.perigee_altitude = 90e3 is not allowed: expected a number in [100000,"},
+      {"--orbit.colour=blue", "unknown key or option '--orbit.colour'"},
+      {"missing-case-file.ini", "case file missing-case-file.ini does not exist"},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = scratch("bad.h5");
+    fs::remove(out);
+    const Result r = run(std::string("simulate ") + c.arguments + " -o " + out.string());
+    INFO(c.arguments << " -> " << r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.find(c.expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("an unknown key in a case file is named with the file", "[cli]") {
+  const fs::path ini = scratch("typo.ini");
+  std::ofstream(ini) << "[orbit]\neccentricty = 0.1\n";
+  const Result r = run("simulate " + ini.string() + " -o " + scratch("typo.h5").string());
+  INFO(r.output);
+  CHECK(r.status == 2);
+  CHECK(r.output.find("orbit.eccentricty") != std::string::npos);
+  CHECK(r.output.find(ini.filename().string()) != std::string::npos);
+}
+
+TEST_CASE("an existing result is not overwritten without --force", "[cli]") {
+  const fs::path out = scratch("keep.h5");
+  std::ofstream(out) << "precious";
+  const Result r = run("simulate --model.type=reduced --output.duration=100 -o " + out.string());
+  CHECK(r.status == 2);
+  CHECK(r.output.find("pass --force") != std::string::npos);
+  std::ifstream in(out);
+  std::string content;
+  in >> content;
+  CHECK(content == "precious");
+  const Result forced = run("simulate --model.type=reduced --output.duration=100 --force -q -o " + out.string());
+  CHECK(forced.status == 0);
+  CHECK(fs::file_size(out) > 1000);
+}
+
+TEST_CASE("command-line keys override the case file", "[cli]") {
+  const fs::path ini = scratch("override.ini");
+  std::ofstream(ini) << "[model]\ntype = reduced\n[orbit]\neccentricity = 0.3\n[output]\nduration = 50\n";
+  const fs::path out = scratch("override.h5");
+  const Result r = run("simulate " + ini.string() + " --orbit.eccentricity=0.1 --force -q -o " + out.string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  // The resolved value is recorded in /parameters.
+  H5::H5File file(out.string(), H5F_ACC_RDONLY);
+  double e = -1.0;
+  file.openGroup("/parameters").openAttribute("orbit.eccentricity").read(H5::PredType::NATIVE_DOUBLE, &e);
+  CHECK(e == 0.1);
+  H5::DataSet time = file.openDataSet("/timeseries/time");
+  hsize_t n = 0;
+  time.getSpace().getSimpleExtentDims(&n);
+  CHECK(n == 51);  // 0..50 s at the default 1 s interval
+}
+
+TEST_CASE("help lists every key with its unit and default", "[cli]") {
+  const Result r = run("--help");
+  CHECK(r.status == 0);
+  for (const char* fragment : {"--orbit.eccentricity", "unit -, default 0", "--tether.youngs_modulus",
+                               "unit Pa, default 50000000000", "--environment.heating", "simulate"})
+    CHECK(r.output.find(fragment) != std::string::npos);
+  CHECK(run("simulate --help").status == 0);
+  CHECK(run("frobnicate").status == 2);
+}
