@@ -1,5 +1,6 @@
 add_library(tether_core STATIC
   src/case.cpp
+  src/full_equilibria.cpp
   src/full_model.cpp
   src/kepler.cpp
   src/reduced_model.cpp

@@ -3,6 +3,7 @@ add_executable(tether
   cli/command_line.cpp
   commands/atmosphere.cpp
   commands/bench.cpp
+  commands/equilibria.cpp
   commands/simulate.cpp
 )
 target_link_libraries(tether PRIVATE tether::analysis Boost::program_options OpenMP::OpenMP_CXX)

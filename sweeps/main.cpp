@@ -20,6 +20,7 @@ struct Command {
 
 const Command commands[] = {
     {"simulate", "time series of the observables", tether::commands::simulate},
+    {"equilibria", "equilibria, Jacobian eigenvalues and stability report", tether::commands::equilibria},
     {"atmosphere", "air density against altitude (Fig. 10)", tether::commands::atmosphere},
     {"bench", "measures performance (ns per RHS call, Fig. 4 wall time)", tether::commands::bench},
 };

@@ -5,6 +5,7 @@
 namespace tether::commands {
 
 int simulate(int argc, const char* const* argv);
+int equilibria(int argc, const char* const* argv);
 int bench(int argc, const char* const* argv);
 int atmosphere(int argc, const char* const* argv);
 
