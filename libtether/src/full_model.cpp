@@ -49,7 +49,8 @@ FullModel::Environment FullModel::Environment::from_case(const Case& c) {
   return e;
 }
 
-FullModel::FullModel(const Parameters& p, const Environment& env) : p_(p), env_(env), density_(env.atmosphere) {
+FullModel::FullModel(const Parameters& p, const Environment& env)
+    : p_(p), env_(env), density_(env.atmosphere), heat_(env.thermal, env.solar_flux, env.earth_temperature) {
   if (p.beads < 1) throw std::invalid_argument("FullModel: model.nodes must be at least 1");
   if (!(p.mother_mass > 0 && p.sub_mass > 0 && p.linear_density > 0))
     throw std::invalid_argument("FullModel: masses and linear density must be positive");
@@ -208,10 +209,10 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
       acc.col(j) += 0.5 * f;
     }
     if (env_.heating) {
-      const double phi_s = env_.thermal.alpha_sr * env_.solar_flux * env_.thermal.diameter * projected;
-      const double phi_e = environment::earth_ir_power(env_.thermal, env_.earth_temperature, ell,
-                                                       environment::view_factor(centre, p_.earth_radius));
-      const double phi_t = environment::emitted_power(env_.thermal, x[temperature_index(j)], ell);
+      const double phi_s = heat_.solar * projected;  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
+      const double phi_e =
+          environment::earth_ir_power(heat_.earth_ir, ell, environment::view_factor(centre, p_.earth_radius));
+      const double phi_t = environment::emitted_power(heat_.emission, x[temperature_index(j)], ell);
       dxdt[temperature_index(j)] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[j - 1];
     }
   }

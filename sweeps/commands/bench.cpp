@@ -2,8 +2,11 @@
 //   - ns per RHS evaluation of the full model (n from the case), ideal and with every
 //     perturbation on, and of the reduced model;
 //   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance.
-// Each figure is the median of several repetitions.
+// Each RHS figure is the minimum over many short repetitions, which filters out time
+// stolen by other processes (the usual estimator for a deterministic kernel); the wall time
+// of the integration is the median of five runs.
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -30,18 +33,18 @@ template <class Model>
 double ns_per_rhs(const Model& model, const State& x0) {
   State x = x0, dx(x0.size());
   volatile double sink = 0.0;
-  std::vector<double> samples;
-  const int calls = 200000;
-  for (int rep = 0; rep < 7; ++rep) {
+  double best = INFINITY;
+  const int calls = 20000;
+  for (int rep = 0; rep < 40; ++rep) {
     const auto start = Clock::now();
     for (int k = 0; k < calls; ++k) {
       x[3] += 1e-12;  // keep the compiler from hoisting the call
       model(x, dx, 0.0);
       sink = sink + dx[4];
     }
-    samples.push_back(std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls);
+    best = std::min(best, std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls);
   }
-  return median(samples);
+  return best;
 }
 
 template <class Model>

@@ -41,30 +41,25 @@ struct AtmosphereModel {
 };
 
 // AtmosphereModel::density with its constants folded, for the hot path (once per node per
-// RHS call). The exponent −(1 + 1/μ_r) is −11 for the paper's μ_r = 0.1: an integral exponent
-// is raised by repeated squaring, since std::pow costs more than the rest of the drag kernel.
+// RHS call). The exponent −(1 + 1/μ_r) is −11 for the paper's μ_r = 0.1: that case is five
+// multiplications and a division, since std::pow (or a general power loop, with a branch per
+// bit) costs more than the rest of the drag kernel; other exponents fall back to std::pow.
 class DensityProfile {
  public:
   explicit DensityProfile(const AtmosphereModel& m)
-      : rho_r_(m.rho_r), slope_(m.mu_r / m.H_r), h_r_(m.h_r), exponent_(-(1.0 + 1.0 / m.mu_r)) {
-    const double whole = std::round(exponent_);
-    integral_ = whole == exponent_ && std::abs(whole) <= 64.0;
-    power_ = integral_ ? static_cast<unsigned>(std::abs(whole)) : 0u;
-  }
+      : rho_r_(m.rho_r), slope_(m.mu_r / m.H_r), h_r_(m.h_r), exponent_(-(1.0 + 1.0 / m.mu_r)) {}
 
   double operator()(double h) const noexcept {
     const double base = 1.0 + slope_ * (h - h_r_);
-    if (!integral_) return rho_r_ * std::pow(base, exponent_);
-    double power = 1.0, factor = base;
-    for (unsigned n = power_; n; n >>= 1, factor *= factor)
-      if (n & 1u) power *= factor;
-    return exponent_ < 0.0 ? rho_r_ / power : rho_r_ * power;
+    if (exponent_ == -11.0) {
+      const double b2 = base * base, b4 = b2 * b2, b8 = b4 * b4;
+      return rho_r_ / (b8 * b2 * base);
+    }
+    return rho_r_ * std::pow(base, exponent_);
   }
 
  private:
   double rho_r_, slope_, h_r_, exponent_;
-  bool integral_;
-  unsigned power_;
 };
 
 inline double AtmosphereModel::density(double h) const noexcept { return DensityProfile(*this)(h); }

@@ -48,6 +48,28 @@ struct ThermalParameters {
   double diameter = 1.1283791670955126e-3;  // d = sqrt(4A/π) for A = 1e-6 m² [m]
 };
 
+// The heat flows' constant factors: φ_s = solar · ℓ|sin β|, φ_e = earth_ir · ℓ f and
+// φ_t = emission · T⁴ ℓ. The model folds them once into HeatingCoefficients, since it
+// evaluates the flows per segment per RHS call.
+inline double solar_coefficient(const ThermalParameters& p, double solar_flux) noexcept {
+  return p.alpha_sr * solar_flux * p.diameter;  // α_sr I_s d [W/m]
+}
+inline double earth_ir_coefficient(const ThermalParameters& p, double earth_temperature) noexcept {
+  const double te2 = earth_temperature * earth_temperature;
+  return p.alpha_er * constants::stefan_boltzmann * te2 * te2 * constants::pi * p.diameter;  // [W/m]
+}
+inline double emission_coefficient(const ThermalParameters& p) noexcept {
+  return p.epsilon_t * constants::stefan_boltzmann * constants::pi * p.diameter;  // [W/(m K⁴)]
+}
+
+struct HeatingCoefficients {
+  double solar, earth_ir, emission;
+  HeatingCoefficients(const ThermalParameters& p, double solar_flux, double earth_temperature) noexcept
+      : solar(solar_coefficient(p, solar_flux)),
+        earth_ir(earth_ir_coefficient(p, earth_temperature)),
+        emission(emission_coefficient(p)) {}
+};
+
 // f = ½[1 - sqrt(1 - (R_E/|r_c|)²)] [-]; ½ at the surface, → (R_E/r)²/4 far away.
 inline double view_factor(const Vec3& r_c, double re) noexcept {
   const double ratio2 = re * re / r_c.squaredNorm();  // (R_E/|r_c|)², without a square root
@@ -57,20 +79,23 @@ inline double view_factor(const Vec3& r_c, double re) noexcept {
 // φ_s = α_sr I_s d ℓ |sin β| [W], unmasked (the caller zeroes it in shadow).
 inline double solar_heating_power(const ThermalParameters& p, double solar_flux, const Vec3& segment,
                                   const Vec3& e_sun) noexcept {
-  return p.alpha_sr * solar_flux * p.diameter * sunlit_projected_length(segment, e_sun);
+  return solar_coefficient(p, solar_flux) * sunlit_projected_length(segment, e_sun);
 }
 
-// φ_e = α_er σ T_e⁴ π d ℓ f [W].
+// φ_e = α_er σ T_e⁴ π d ℓ f [W], from the folded coefficient or from the parameters.
+inline double earth_ir_power(double earth_ir, double length, double view) noexcept { return earth_ir * length * view; }
 inline double earth_ir_power(const ThermalParameters& p, double earth_temperature, double length,
                              double view) noexcept {
-  const double te2 = earth_temperature * earth_temperature;
-  return p.alpha_er * constants::stefan_boltzmann * te2 * te2 * constants::pi * p.diameter * length * view;
+  return earth_ir_power(earth_ir_coefficient(p, earth_temperature), length, view);
 }
 
-// φ_t = ε_t σ T⁴ π d ℓ [W].
-inline double emitted_power(const ThermalParameters& p, double temperature, double length) noexcept {
+// φ_t = ε_t σ T⁴ π d ℓ [W], from the folded coefficient or from the parameters.
+inline double emitted_power(double emission, double temperature, double length) noexcept {
   const double t2 = temperature * temperature;
-  return p.epsilon_t * constants::stefan_boltzmann * t2 * t2 * constants::pi * p.diameter * length;
+  return emission * t2 * t2 * length;
+}
+inline double emitted_power(const ThermalParameters& p, double temperature, double length) noexcept {
+  return emitted_power(emission_coefficient(p), temperature, length);
 }
 
 // dT/dt = (φ_s + φ_e - φ_t) / (c_t m_j) [K/s].

@@ -133,6 +133,7 @@ class FullModel {
   Parameters p_;
   Environment env_;
   environment::DensityProfile density_;
+  environment::HeatingCoefficients heat_;
   std::vector<double> mass_;            // per node [kg]
   std::vector<double> inverse_mass_;    // per node [1/kg]
   std::vector<double> natural_length_;  // per segment, at T_st [m]
