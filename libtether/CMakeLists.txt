@@ -4,6 +4,7 @@ add_library(tether_core STATIC
   src/full_model.cpp
   src/kepler.cpp
   src/reduced_model.cpp
+  src/rigid_dumbbell.cpp
 )
 add_library(tether::core ALIAS tether_core)
 target_include_directories(tether_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

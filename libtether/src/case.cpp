@@ -191,6 +191,8 @@ std::vector<KeySpec> build_keys() {
            &C::Analysis::lyapunov_time, 0, inf),
       real("analysis", "renormalisation_interval", "s", "time between QR steps; 0 means 1/20 orbit", &C::analysis,
            &C::Analysis::renormalisation_interval, 0, inf),
+      integer("analysis", "exponents", "number of Lyapunov exponents (largest first); 0 means the full spectrum",
+              &C::analysis, &C::Analysis::exponents, 0, 1e6),
   };
 }
 

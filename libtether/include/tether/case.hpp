@@ -90,6 +90,7 @@ struct Case {
     std::string seeding = "fixed";  // fixed | continuation
     double lyapunov_time = 0.0;     // [s]; 0 = 200 orbits
     double renormalisation_interval = 0.0;  // [s]; 0 = 1/20 orbit
+    int exponents = 0;              // Lyapunov exponents computed; 0 = the full spectrum
   } analysis;
 };
 

@@ -18,6 +18,16 @@
 // that the separation stays linear (d0 e^(λ1 τ) ≪ attractor size) and large enough that
 // integration error (≈ rtol·|x|) is small compared to it.
 //
+// Non-smooth systems (a slack/taut tether: the tension_only reduced spring, the full model's
+// P = 0 when η ≤ 1 or P < 0): the RHS is continuous but its Jacobian jumps at the switch. The
+// tangent flow Q' = J(x) Q uses the Jacobian of the branch active at x (the analytic one, or
+// the finite difference, which straddles the switch only within one FD step); the saltation
+// matrix at the switching instant is neglected. It is the identity when the vector field is
+// continuous across the switching surface, as it is here (the tension goes to 0 continuously
+// with the stretch; the damping term of the full model can make it jump), so no term is lost
+// for the reduced model. The two-trajectory method sees the true non-smooth flow and is the
+// cross-check: tests/dynamics shows both agree with a tension_only spring in the chaotic regime.
+//
 // Units: exponents are per unit of the system's time (1/s for the tether models). For
 // "per orbit", multiply exponents, errors and history by the orbital period.
 //

@@ -1,0 +1,92 @@
+// `tether poincare` and `tether lyapunov` end to end on a tiny reduced case: they run and
+// write the HDF5 layout of architecture.md with units and dimension scales.
+#include <H5Cpp.h>
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("tether-test-" + std::to_string(::getpid()) + "-" + name)).string();
+}
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(TETHER_EXECUTABLE) + " " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<double> read_doubles(H5::H5File& f, const std::string& path) {
+  H5::DataSet ds = f.openDataSet(path);
+  std::vector<double> v(static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints()));
+  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return v;
+}
+
+std::string units(H5::H5File& f, const std::string& path) {
+  H5::DataSet ds = f.openDataSet(path);
+  H5::Attribute a = ds.openAttribute("units");
+  std::string s;
+  a.read(a.getStrType(), s);
+  return s;
+}
+
+const std::string tiny = "--model.type=reduced --orbit.eccentricity=0.1 --initial.pitch=0.05 --integrator.rtol=1e-8 "
+                         "--integrator.atol=1e-8 --analysis.transient_orbits=2 ";
+
+}  // namespace
+
+TEST_CASE("tether poincare writes the perigee section with units", "[cli][poincare]") {
+  const std::string out = temp_path("poincare.h5");
+  std::filesystem::remove(out);
+  REQUIRE(run("poincare " + tiny + "--analysis.samples=5 -o " + out) == 0);
+  H5::H5File f(out, H5F_ACC_RDONLY);
+  const std::vector<double> time = read_doubles(f, "/poincare/time");
+  REQUIRE(time.size() == 5);
+  const std::vector<double> nu = read_doubles(f, "/poincare/true_anomaly");
+  for (std::size_t i = 0; i < 5; ++i) CHECK(std::abs(nu[i] - 2 * M_PI * (i + 3)) < 1e-9);  // after 2 transient passages
+  CHECK(units(f, "/poincare/time") == "s");
+  CHECK(units(f, "/poincare/pitch") == "rad");
+  CHECK(units(f, "/poincare/pitch_rate") == "rad/s");
+  CHECK(units(f, "/poincare/true_anomaly") == "rad");
+  CHECK(f.nameExists("/poincare/state"));
+  CHECK(f.nameExists("/poincare/crossing"));
+  CHECK(f.openDataSet("/poincare/pitch").attrExists("DIMENSION_LIST"));
+  std::filesystem::remove(out);
+}
+
+TEST_CASE("tether lyapunov writes both methods, histories and per-orbit values", "[cli][lyapunov]") {
+  const std::string out = temp_path("lyapunov.h5");
+  std::filesystem::remove(out);
+  // 5 orbits of 6280 s, renormalised every 1/20 orbit; all 5 exponents.
+  REQUIRE(run("lyapunov " + tiny + "--analysis.lyapunov_time=31400 -o " + out) == 0);
+  H5::H5File f(out, H5F_ACC_RDONLY);
+  CHECK(read_doubles(f, "/lyapunov/exponents").size() == 5);
+  CHECK(read_doubles(f, "/lyapunov/two_trajectory/exponents").size() == 1);
+  for (const char* name : {"exponents", "errors", "history"}) {
+    CHECK(units(f, std::string("/lyapunov/") + name) == "1/s");
+    CHECK(units(f, std::string("/lyapunov/two_trajectory/") + name) == "1/s");
+  }
+  CHECK(units(f, "/lyapunov/exponents_per_orbit") == "1/orbit");
+  CHECK(units(f, "/lyapunov/history_time") == "s");
+  CHECK(f.openDataSet("/lyapunov/history").attrExists("DIMENSION_LIST"));
+  // per orbit = 1/s × orbital period
+  const double T = [&] {
+    H5::Group g = f.openGroup("/lyapunov");
+    double v = 0.0;
+    g.openAttribute("orbital_period").read(H5::PredType::NATIVE_DOUBLE, &v);
+    return v;
+  }();
+  const std::vector<double> a = read_doubles(f, "/lyapunov/exponents"), b = read_doubles(f, "/lyapunov/exponents_per_orbit");
+  CHECK(std::abs(b[0] - a[0] * T) < 1e-12 * std::abs(b[0]) + 1e-300);
+  std::filesystem::remove(out);
+  // More exponents than states is bad input (exit status 2), before any computation.
+  CHECK(run("lyapunov " + tiny + "--analysis.exponents=6 -o " + out) == 2);
+  CHECK_FALSE(std::filesystem::exists(out));
+}

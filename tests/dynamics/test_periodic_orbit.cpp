@@ -1,0 +1,168 @@
+// Periodic orbits by Newton shooting and their Floquet multipliers (periodic_orbit.hpp).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+#include <complex>
+
+#include "tether/analysis/periodic_orbit.hpp"
+#include "tether/analysis/test_systems.hpp"
+#include "tether/constants.hpp"
+#include "tether/models/reduced_model.hpp"
+#include "tether/models/rigid_dumbbell.hpp"
+
+using namespace tether;
+using namespace tether::analysis;
+
+namespace {
+
+// Distance from each expected multiplier to the nearest computed one, relative to |expected|.
+double worst_match(const Eigen::VectorXcd& expected, const Eigen::VectorXcd& computed) {
+  double worst = 0.0;
+  for (const std::complex<double>& m : expected) {
+    double best = INFINITY;
+    for (const std::complex<double>& c : computed) best = std::min(best, std::abs(c - m) / std::abs(m));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+// Newton on f(q) = 0 with the analytic Jacobian (the circular-orbit equilibria).
+State equilibrium(const ReducedModel& m, State q) {
+  State f(q.size());
+  for (int i = 0; i < 30; ++i) {
+    m(q, f, 0.0);
+    const State step = m.jacobian(q, 0.0).fullPivLu().solve(f);
+    q -= step;
+    if (step.cwiseAbs().maxCoeff() < 1e-12 * q.cwiseAbs().maxCoeff()) break;
+  }
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("periodic orbit of a forced damped oscillator: steady state and exp(λT) multipliers", "[periodic]") {
+  // Oracle: the analytic steady state, and multipliers exp(λ T) with λ = −ζω0 ± iω0 sqrt(1 − ζ²).
+  const ForcedOscillator osc{1.0, 0.1, 1.0, 1.7};
+  const double T = 2 * constants::pi / osc.drive_frequency;
+  const std::complex<double> lambda(-osc.zeta * osc.omega0, osc.omega0 * std::sqrt(1 - osc.zeta * osc.zeta));
+  Eigen::VectorXcd expected(2);
+  expected << std::exp(lambda * T), std::exp(std::conj(lambda) * T);
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-12;
+  const State seed = State::Zero(2);
+  PeriodicOrbitOptions opt;
+  opt.min_return_time = 0.5 * T;
+  const PeriodicOrbitResult by_section = periodic_orbit(osc, seed, 0.0, s, opt);
+  const PeriodicOrbitResult by_period = periodic_orbit_stroboscopic(osc, seed, 0.0, T, s, opt);
+  for (const PeriodicOrbitResult* r : {&by_section, &by_period}) {
+    INFO(r->message);
+    REQUIRE(r->status == Status::ok);
+    CHECK((r->state - osc.steady_state(0.0)).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK(std::abs(r->return_time - T) < 1e-10);
+    CHECK(r->map_jacobian.rows() == 2);  // time section: the map acts on the whole state
+    CHECK(worst_match(expected, r->multipliers) < 1e-8);
+    CHECK(r->iterations <= 3);  // linear system: Newton converges in one step (plus the check)
+  }
+}
+
+TEST_CASE("perigee-map fixed points at e -> 0 have the multipliers exp(λT) of the circular equilibria",
+          "[periodic][reduced]") {
+  // Circular equilibria: θ = 0 (centre: pitch ω_p ≈ sqrt(3) n and longitudinal ω_l pairs on the
+  // unit circle) and the along-orbit saddle θ = 1.57005 (real pair e^{±λT}, λ ≈ sqrt(3) n, plus
+  // the longitudinal pair). λ from ReducedModel::jacobian at the Newton-solved equilibrium of
+  // the circular orbit with the same semi-major axis, so that T is the same.
+  const double e = 1e-4;
+  Case ce;
+  ce.orbit.eccentricity = e;
+  const ReducedModel elliptic = ReducedModel::from_case(ce);
+  const double T = elliptic.orbital_period();
+  Case cc;
+  const double a = elliptic.parameters().orbit.p / (1 - e * e);
+  cc.orbit.perigee_altitude = a - constants::earth_radius;
+  const ReducedModel circular = ReducedModel::from_case(cc);
+  REQUIRE(std::abs(circular.orbital_period() - T) < 1e-9 * T);
+
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-11;
+  PeriodicOrbitOptions opt;
+  opt.min_return_time = 0.5 * T;
+  for (double pitch : {0.0, 1.57005}) {
+    const State eq = equilibrium(circular, circular.initial_state(pitch, 0.0));
+    const Eigen::VectorXcd lambda = circular.jacobian(eq, 0.0).eigenvalues();
+    const Eigen::VectorXcd expected = (lambda * T).array().exp();
+    State seed(5);
+    seed << eq, 0.0;
+    // Multiple shooting, nodes seeded with the equilibrium at ν(t_k): single shooting cannot
+    // hold the saddle orbit, whose perigee map stretches errors by e^{λT} ≈ 5e4.
+    opt.segments = 4;
+    opt.return_time_estimate = T;
+    opt.nodes.clear();
+    for (int k = 1; k < opt.segments; ++k) {
+      State node(5);
+      node << eq, elliptic.parameters().orbit.true_anomaly_at(k * T / opt.segments, 0.0);
+      opt.nodes.push_back(node);
+    }
+    const PeriodicOrbitResult r = periodic_orbit(elliptic, seed, 0.0, s, opt);
+    INFO("pitch " << pitch << ": " << r.message << "\nexpected " << expected.transpose() << "\ncomputed "
+                  << r.multipliers.transpose());
+    REQUIRE(r.status == Status::ok);
+    CHECK(r.map_jacobian.rows() == 4);  // ν is the section coordinate, left out of the map
+    CHECK(std::abs(r.return_time - T) < 1e-6 * T);
+    CHECK(std::abs(r.state[4]) == 0.0);  // still on the section ν = 0
+    CHECK(worst_match(expected, r.multipliers) < 1e-4);
+    CHECK(std::abs(r.map_jacobian.determinant() - 1.0) < 1e-6);  // divergence-free flow
+    if (pitch == 0.0) {
+      CHECK(std::abs(r.spectral_radius() - 1.0) < 1e-6);  // all four on the unit circle
+    } else {
+      CHECK(std::abs(std::log(r.spectral_radius()) - (lambda * T).real().maxCoeff()) < 1e-3);
+    }
+  }
+}
+
+TEST_CASE("continuation in e: the reduced model's θ = 0 branch follows the rigid dumbbell's", "[periodic][dumbbell]") {
+  // Second method: the dumbbell's 2-D perigee map. Both branches start at the circular
+  // equilibrium (e = 0, dimension 4 or 2) and change dimension at e > 0 (ν appended).
+  // The branch is symmetric (θ* = 0 at perigee); the perigee pitch rate and the pitch
+  // multiplier angle agree to the dumbbell's O(l/r0, stretch/l) accuracy.
+  const std::vector<double> grid{0.0, 0.02, 0.04, 0.06, 0.08, 0.10};
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-11;
+  ContinuationOptions opt;
+  const auto make_reduced = [](double e) {
+    Case c;
+    c.orbit.eccentricity = e;
+    return ReducedModel::from_case(c);
+  };
+  const auto make_rigid = [](double e) {
+    Case c;
+    c.orbit.eccentricity = e;
+    return RigidDumbbell::from_case(c);
+  };
+  const auto period = [](const auto& sys) { return sys.orbital_period(); };
+  const ContinuationResult reduced =
+      continue_periodic_orbit(grid, make_reduced, period, make_reduced(0.0).initial_state(0.0, 0.0), 0.0, s, opt);
+  const ContinuationResult rigid = continue_periodic_orbit(grid, make_rigid, period, State::Zero(2), 0.0, s, opt);
+  INFO(reduced.message << " / " << rigid.message);
+  REQUIRE(reduced.status == Status::ok);
+  REQUIRE(rigid.status == Status::ok);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const PeriodicOrbitResult& r = reduced.points[i].orbit;
+    const PeriodicOrbitResult& d = rigid.points[i].orbit;
+    const ReducedModel m = make_reduced(grid[i]);
+    const double theta = m.pitch(r.state, 0.0), rate = m.pitch_rate(r.state, 0.0);
+    // the dumbbell's pitch pair e^{±iφ}; the reduced model's pair nearest to it
+    const double phi = std::abs(std::arg(d.multipliers[0]));
+    double best = INFINITY;
+    for (const auto& mu : r.multipliers) best = std::min(best, std::abs(std::abs(std::arg(mu)) - phi));
+    INFO("e = " << grid[i] << ": θ* = " << theta << ", θ̇* reduced " << rate << " dumbbell " << d.state[1]
+                << ", angle dumbbell " << phi << " reduced nearest Δ " << best);
+    CHECK(std::abs(theta) < 1e-6);
+    CHECK(std::abs(d.state[0]) < 1e-9);
+    CHECK(std::abs(rate - d.state[1]) < 1e-2 * std::abs(d.state[1]) + 1e-9);
+    CHECK(best < 0.02);
+    CHECK(std::abs(std::abs(d.multipliers[0]) - 1.0) < 1e-6);  // elliptic (stable) on this e range
+    CHECK(std::abs(r.map_jacobian.determinant() - 1.0) < 1e-6);
+  }
+}
