@@ -22,6 +22,8 @@ const Command commands[] = {
     {"simulate", "time series of the observables", tether::commands::simulate},
     {"equilibria", "equilibria, Jacobian eigenvalues and stability report", tether::commands::equilibria},
     {"atmosphere", "air density against altitude (Fig. 10)", tether::commands::atmosphere},
+    {"bifurcation", "orbit diagram over a parameter grid (threads, MPI, shards, resume)", tether::commands::bifurcation},
+    {"merge", "joins the shard files of a bifurcation sweep", tether::commands::merge},
     {"poincare", "perigee Poincaré section of one trajectory", tether::commands::poincare},
     {"lyapunov", "Lyapunov exponents (spectrum and two-trajectory) with convergence history", tether::commands::lyapunov},
     {"bench", "measures performance (ns per RHS call, Fig. 4 wall time)", tether::commands::bench},

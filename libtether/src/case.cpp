@@ -187,6 +187,12 @@ std::vector<KeySpec> build_keys() {
       integer("analysis", "samples", "perigee passages recorded", &C::analysis, &C::Analysis::samples, 1, 1e7),
       choice("analysis", "seeding", "initial state of each grid point: fixed, or continuation from the previous",
              &C::analysis, &C::Analysis::seeding, {"fixed", "continuation"}),
+      make_key("analysis", "values", "key unit", "explicit grid of the swept key, comma-separated (replaces from/to/count)",
+               &C::analysis, &C::Analysis::values, KeySpec::Kind::list, -inf, inf),
+      integer("analysis", "continuation_block", "points per continuation chain (each restarts from initial.*); 0 = all",
+              &C::analysis, &C::Analysis::continuation_block, 0, 1e7),
+      boolean("analysis", "lyapunov", "also the largest Lyapunov exponent at each grid point", &C::analysis,
+              &C::Analysis::lyapunov),
       real("analysis", "lyapunov_time", "s", "Lyapunov integration time; 0 means 200 orbits", &C::analysis,
            &C::Analysis::lyapunov_time, 0, inf),
       real("analysis", "renormalisation_interval", "s", "time between QR steps; 0 means 1/20 orbit", &C::analysis,
@@ -227,6 +233,8 @@ std::string KeySpec::range_text() const {
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? " | " : "") + choices[i];
       return "one of " + s;
     }
+    case Kind::list:
+      return "comma-separated numbers, or empty";
     case Kind::integer:
     case Kind::real: {
       const std::string what = kind == Kind::integer ? "an integer in " : "a number in ";
@@ -267,6 +275,19 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
       }
       k->assign(c, value);
       return;
+    case KeySpec::Kind::list: {
+      if (value.find_first_not_of(" \t") != std::string::npos) {  // empty means "no list"
+        for (std::size_t begin = 0; begin <= value.size();) {
+          const std::size_t end = std::min(value.find(',', begin), value.size());
+          double v = 0.0;
+          if (!parse_number(value.substr(begin, end - begin), v) || !std::isfinite(v))
+            reject(*k, value, k->range_text());
+          begin = end + 1;
+        }
+      }
+      k->assign(c, value);
+      return;
+    }
     case KeySpec::Kind::integer:
     case KeySpec::Kind::real: {
       double v = 0.0;

@@ -88,6 +88,9 @@ struct Case {
     int transient_orbits = 50;
     int samples = 100;
     std::string seeding = "fixed";  // fixed | continuation
+    std::string values;             // explicit grid, comma-separated; empty = from/to/count
+    int continuation_block = 0;     // points per continuation chain; 0 = the whole grid
+    bool lyapunov = false;          // also the largest Lyapunov exponent per grid point
     double lyapunov_time = 0.0;     // [s]; 0 = 200 orbits
     double renormalisation_interval = 0.0;  // [s]; 0 = 1/20 orbit
     int exponents = 0;              // Lyapunov exponents computed; 0 = the full spectrum
@@ -96,7 +99,7 @@ struct Case {
 
 // One key of the case file: its name, unit, meaning, allowed values and accessors.
 struct KeySpec {
-  enum class Kind { real, integer, boolean, choice };
+  enum class Kind { real, integer, boolean, choice, list };  // list: comma-separated numbers
   std::string section;
   std::string name;
   std::string unit;

@@ -1,0 +1,78 @@
+// `tether bifurcation`: the orbit diagram over a grid of one case key (sweep/driver.hpp).
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+
+#include "../sweep/driver.hpp"
+#include "commands.hpp"
+
+namespace tether::commands {
+
+namespace {
+
+const std::vector<cli::ExtraFlag> flags = {
+    {"resume", "continue an interrupted sweep from <output>.checkpoint", false},
+    {"shard", "K/N: compute only shard K of N (1 <= K <= N), for job arrays; join with tether merge", true},
+    {"threads", "OpenMP threads (default: OMP_NUM_THREADS or all cores)", true},
+};
+
+bool output_given(int argc, const char* const* argv) {
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-o" || a == "--output" || a.rfind("--output=", 0) == 0 || (a.rfind("-o", 0) == 0 && a.size() > 2))
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int bifurcation(int argc, const char* const* argv) {
+  const cli::CommandLine cl = cli::parse(argc, argv, flags);
+  if (cl.help) {
+    std::cout
+        << "tether bifurcation [CASE.ini] [--section.key=value ...] [-o FILE.h5] [--force] [--quiet]\n"
+           "                   [--resume] [--shard K/N] [--threads T]\n"
+           "  Orbit diagram: for each value of analysis.parameter (analysis.values, or analysis.count points\n"
+           "  from analysis.from to analysis.to) integrates the case, discards analysis.transient_orbits perigee\n"
+           "  passages and records (pitch, pitch_rate) at the next analysis.samples passages; with\n"
+           "  analysis.lyapunov = true also the largest Lyapunov exponent. analysis.seeding = continuation\n"
+           "  seeds each point from the previous one's final state, in chains of analysis.continuation_block\n"
+           "  points (0: one chain; a chain runs in order on one thread, rank or shard).\n"
+           "  Writes /bifurcation/{<section_key>, sample, pitch, pitch_rate, time, status, message, ...}.\n"
+           "  Parallel: OpenMP threads; under mpirun/srun the grid is split over the ranks (rank 0 writes);\n"
+           "  --shard K/N computes one shard into its own file (default bifurcation-K-of-N.h5).\n"
+           "  Finished points are kept in <output>.checkpoint; after a kill, rerun with --resume.\n"
+           "  Results are bitwise identical for any thread, rank or shard count.\n\n";
+    for (const cli::ExtraFlag& f : flags) std::cout << "  --" << f.name << (f.takes_value ? " ARG" : "") << "  " << f.meaning << "\n";
+    cli::print_keys(std::cout, Case{});
+    return 0;
+  }
+  sweep::SweepRequest req;
+  req.config = cl.config;
+  req.output = cl.output;
+  req.force = cl.force;
+  req.quiet = cl.quiet;
+  req.resume = cli::has_extra(cl, "resume");
+  req.command_line = cl.text;
+  if (cli::has_extra(cl, "shard")) {
+    try {
+      req.shard = sweep::parse_shard(cli::extra_value(cl, "shard", ""));
+    } catch (const std::invalid_argument& e) {
+      throw cli::UsageError(e.what());
+    }
+    if (!output_given(argc, argv))
+      req.output = "bifurcation-" + std::to_string(req.shard->index) + "-of-" + std::to_string(req.shard->count) + ".h5";
+  }
+  if (cli::has_extra(cl, "threads")) {
+    const std::string t = cli::extra_value(cl, "threads", "");
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end != '\0' || v < 1 || v > 4096)
+      throw cli::UsageError("--threads " + t + " is not allowed: expected an integer in [1, 4096]");
+    req.threads = static_cast<int>(v);
+  }
+  return sweep::run_sweep(req);
+}
+
+}  // namespace tether::commands

@@ -1,0 +1,93 @@
+#pragma once
+// Results of one grid point, and the append-only checkpoint file that keeps them.
+//
+// File "<output>.checkpoint" (and "<output>.checkpoint.<rank>" for MPI ranks > 0):
+//   header   "tether bifurcation checkpoint 1\ncase_hash <16 hex>\npoints <n>\nsamples <N>\n\n"
+//   records  one per completed grid point, appended as it finishes, each
+//            u32 magic 0x54505452 ("RTPT"), u32 payload length L, L payload bytes,
+//            u64 FNV-1a 64 checksum of the payload
+// All numbers are little-endian, doubles are IEEE-754 bit patterns (so resumed results are
+// the same bits). The payload is PointRecord, field by field (encode_payload()).
+//
+// Reading: a header for another case or grid (hash, points, samples) is refused. A
+// record cut short at the end of the file (a kill -9 mid-write) is discarded with a
+// warning and cut off before new records are appended. A record whose magic or checksum
+// is wrong, or whose payload does not decode, means corruption: the file is refused.
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tether/analysis/result_file.hpp"
+
+namespace tether::sweep {
+
+struct PointRecord {
+  std::int64_t index = -1;   // grid index
+  std::int32_t status = 0;   // analysis::Status as an integer (0 = ok)
+  double parameter = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t recorded = 0;                // perigee passages recorded (<= samples)
+  std::vector<double> time;                 // crossing times [s], NaN-padded to `samples`
+  std::vector<double> pitch;                // θ [rad]
+  std::vector<double> pitch_rate;           // θ̇ [rad/s]
+  double lyapunov = std::numeric_limits<double>::quiet_NaN();        // λ1 [1/s]
+  double orbital_period = std::numeric_limits<double>::quiet_NaN();  // of the point's orbit [s]
+  std::vector<double> final_state;          // the continuation seed (empty unless ok)
+  std::string message;
+};
+
+// Bad input (exit status 2): a checkpoint from another case, or a corrupt one.
+class CheckpointError : public OutputError {
+ public:
+  using OutputError::OutputError;
+};
+
+struct CheckpointHeader {
+  std::uint64_t case_hash = 0;
+  std::int64_t points = 0;
+  std::int64_t samples = 0;
+  std::string text() const;
+};
+
+// One framed record (magic, length, payload, checksum), as in the file.
+std::string encode_record(const PointRecord& r);
+// Parses consecutive frames from bytes[offset...). Stops at a truncated frame, leaving
+// `offset` at its start and setting `truncated`; throws CheckpointError on corruption.
+// `where` names the source in messages.
+std::vector<PointRecord> decode_records(const std::string& bytes, std::size_t& offset, bool& truncated,
+                                        const std::string& where);
+
+struct CheckpointContents {
+  std::vector<PointRecord> records;
+  std::size_t valid_bytes = 0;  // where the last whole record ends
+  std::vector<std::string> warnings;
+};
+
+// Reads and checks one checkpoint file against the expected header.
+CheckpointContents read_checkpoint(const std::string& path, const CheckpointHeader& expected);
+// The checkpoint files that belong to an output: "<output>.checkpoint" and "<output>.checkpoint.<r>".
+std::vector<std::string> checkpoint_files(const std::string& output);
+std::string checkpoint_path(const std::string& output, int rank);
+
+// Appends records; each append() is one write(2) of the whole frame, so a kill leaves at
+// most one partial frame at the end. Not thread-safe: callers serialise appends.
+class CheckpointWriter {
+ public:
+  // Creates the file with its header, or (keep_bytes > 0) reopens it and cuts it to
+  // keep_bytes, the end of its last whole record.
+  CheckpointWriter(const std::string& path, const CheckpointHeader& header, std::size_t keep_bytes);
+  ~CheckpointWriter();
+  CheckpointWriter(const CheckpointWriter&) = delete;
+  CheckpointWriter& operator=(const CheckpointWriter&) = delete;
+  void append(const PointRecord& r);
+  void sync();  // fsync(2)
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+}  // namespace tether::sweep

@@ -1,0 +1,121 @@
+#include "grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+namespace tether::sweep {
+
+std::string exact_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+Grid make_grid(const Case& c) {
+  Grid g;
+  g.parameter = c.analysis.parameter;
+  const std::string& list = c.analysis.values;
+  if (list.find_first_not_of(" \t") != std::string::npos) {
+    for (std::size_t begin = 0; begin <= list.size();) {
+      const std::size_t end = std::min(list.find(',', begin), list.size());
+      g.values.push_back(std::strtod(list.substr(begin, end - begin).c_str(), nullptr));  // checked by the case
+      begin = end + 1;
+    }
+  } else {
+    const int n = c.analysis.count;
+    for (int i = 0; i < n; ++i) {
+      const double v = n == 1 ? c.analysis.from
+                       : i == n - 1 ? c.analysis.to
+                                    : c.analysis.from + (c.analysis.to - c.analysis.from) * i / (n - 1);
+      g.values.push_back(v);
+    }
+  }
+  // Every value must make a valid case: the error names the key, the value and the range.
+  for (std::size_t i = 0; i < g.values.size(); ++i) {
+    try {
+      (void)point_case(c, g, i);
+    } catch (const CaseError& e) {
+      throw CaseError(std::string(e.what()) + " (grid point " + std::to_string(i) + " of analysis." +
+                      (list.empty() ? "from/to/count" : "values") + ")");
+    }
+  }
+  return g;
+}
+
+Case point_case(const Case& base, const Grid& grid, std::size_t i) {
+  Case c = base;
+  set_case_value(c, grid.parameter, exact_text(grid.values.at(i)));
+  validate(c);
+  return c;
+}
+
+std::string coordinate_name(const std::string& parameter) {
+  std::string s = parameter;
+  for (char& ch : s)
+    if (ch == '.') ch = '_';
+  return s;
+}
+
+std::vector<Unit> work_units(const Case& c, std::size_t points) {
+  std::vector<Unit> units;
+  std::size_t block = 1;
+  if (c.analysis.seeding == "continuation")
+    block = c.analysis.continuation_block > 0 ? static_cast<std::size_t>(c.analysis.continuation_block) : points;
+  for (std::size_t first = 0; first < points; first += block) units.push_back({first, std::min(block, points - first)});
+  return units;
+}
+
+Shard parse_shard(const std::string& text) {
+  const auto bad = [&] {
+    return std::invalid_argument("--shard " + text + " is not allowed: expected K/N with 1 <= K <= N, e.g. 1/4");
+  };
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos) throw bad();
+  char* end = nullptr;
+  const std::string k = text.substr(0, slash), n = text.substr(slash + 1);
+  Shard s;
+  const long kv = std::strtol(k.c_str(), &end, 10);
+  if (k.empty() || *end != '\0') throw bad();
+  const long nv = std::strtol(n.c_str(), &end, 10);
+  if (n.empty() || *end != '\0') throw bad();
+  if (nv < 1 || kv < 1 || kv > nv || nv > 1000000) throw bad();
+  s.index = static_cast<int>(kv);
+  s.count = static_cast<int>(nv);
+  return s;
+}
+
+std::vector<Unit> deal(const std::vector<Unit>& units, int part, int parts) {
+  std::vector<Unit> mine;
+  for (std::size_t u = static_cast<std::size_t>(part); u < units.size(); u += static_cast<std::size_t>(parts))
+    mine.push_back(units[u]);
+  return mine;
+}
+
+std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::uint64_t case_hash(const Case& c, const Grid& grid) {
+  std::string text = "tether bifurcation sweep\n";
+  for (const KeySpec& k : case_keys()) text += k.full_name() + "=" + k.get(c) + "\n";
+  std::uint64_t h = fnv1a(text.data(), text.size());
+  for (const double v : grid.values) h = fnv1a(&v, sizeof v, h);
+  return h;
+}
+
+std::string hex(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace tether::sweep

@@ -1,0 +1,61 @@
+#pragma once
+// The parameter grid of a sweep, its division into work units, and shards.
+//
+// Grid: analysis.values (comma-separated) if given, else analysis.count points spaced
+// linearly from analysis.from to analysis.to (both included; the last point is `to`
+// exactly), of the real case key named by analysis.parameter.
+//
+// Work units: the grid is cut into units that are computed independently, each in grid
+// order. With analysis.seeding = fixed every point is its own unit. With continuation a
+// unit is a chain of analysis.continuation_block consecutive points (0: the whole grid),
+// whose first point starts from initial.* and every other one from its predecessor's
+// final state. The units depend on the case only, never on the thread, rank or shard
+// count, which is why every way of running a sweep gives the same bits.
+//
+// Shards and ranks: units are dealt round-robin, unit u to part u mod N, so that
+// expensive stretches of the grid (e.g. high eccentricity) are spread out.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tether/case.hpp"
+
+namespace tether::sweep {
+
+struct Grid {
+  std::string parameter;       // the swept key, e.g. "orbit.eccentricity"
+  std::vector<double> values;  // in sweep order
+};
+
+// Builds the grid and checks every value against the swept key's range (CaseError).
+Grid make_grid(const Case& c);
+// The case at grid point i: the base case with the swept key set to values[i].
+Case point_case(const Case& base, const Grid& grid, std::size_t i);
+// "orbit.eccentricity" -> "orbit_eccentricity": the HDF5 name of the grid coordinate.
+std::string coordinate_name(const std::string& parameter);
+// %.17g: reads back to the same double.
+std::string exact_text(double v);
+
+struct Unit {
+  std::size_t first = 0;  // first grid index
+  std::size_t count = 0;  // consecutive points, computed in order
+};
+std::vector<Unit> work_units(const Case& c, std::size_t points);
+
+// --shard K/N, K in 1..N.
+struct Shard {
+  int index = 1;
+  int count = 1;
+  std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
+};
+Shard parse_shard(const std::string& text);  // throws cli::UsageError-like std::invalid_argument
+// The units of part `part` (0-based) of `parts`: u with u mod parts == part.
+std::vector<Unit> deal(const std::vector<Unit>& units, int part, int parts);
+
+// FNV-1a 64 of the resolved case (every key) and the grid values' bits: identifies a sweep.
+std::uint64_t case_hash(const Case& c, const Grid& grid);
+std::string hex(std::uint64_t v);
+std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h = 0xcbf29ce484222325ull);
+
+}  // namespace tether::sweep

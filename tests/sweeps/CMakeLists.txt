@@ -1,0 +1,20 @@
+# The sweep driver: grid and checkpoint units in-process, and the `tether bifurcation` /
+# `tether merge` executables end to end (same bits for threads, ranks and shards; resume).
+tether_test_suite(test_sweeps
+  test_sweep_units.cpp
+  test_sweeps_cli.cpp
+  ${PROJECT_SOURCE_DIR}/sweeps/sweep/grid.cpp
+  ${PROJECT_SOURCE_DIR}/sweeps/sweep/checkpoint.cpp
+)
+target_include_directories(test_sweeps PRIVATE ${PROJECT_SOURCE_DIR}/sweeps)
+find_program(TETHER_MPIRUN NAMES mpirun mpiexec)
+set(sweeps_mpirun "")
+if(TETHER_WITH_MPI AND TETHER_MPIRUN)
+  set(sweeps_mpirun "${TETHER_MPIRUN}")
+endif()
+target_compile_definitions(test_sweeps PRIVATE
+  TETHER_EXECUTABLE="$<TARGET_FILE:tether>"
+  TETHER_MPIRUN="${sweeps_mpirun}"
+  TETHER_PYTHON="/usr/bin/python3"
+  TETHER_COMPARE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/compare_h5.py")
+add_dependencies(test_sweeps tether)

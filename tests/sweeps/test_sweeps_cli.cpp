@@ -1,0 +1,243 @@
+// `tether bifurcation` and `tether merge` end to end, on a small reduced-model sweep:
+// the same bits for 1 or 2 threads, 2 MPI ranks and 2 merged shards; kill -9 / SIGTERM
+// then --resume gives the uninterrupted file; foreign or corrupt checkpoints are refused;
+// xarray opens the result with the right coordinates. The oracle for "same answer" is a
+// second way of running the same sweep, compared byte by byte (compare_h5.py).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// One scratch directory per test process, removed at exit.
+struct ScratchDirectory {
+  fs::path path = fs::temp_directory_path() / ("tether-sweeps-" + std::to_string(::getpid()));
+  ScratchDirectory() { fs::create_directories(path); }
+  ~ScratchDirectory() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string temp_path(const std::string& name) {
+  static const ScratchDirectory dir;
+  return (dir.path / name).string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Run {
+  int status;          // exit status, or 128 + signal
+  std::string output;  // stdout and stderr
+};
+
+Run shell(const std::string& command) {
+  const std::string log = temp_path("last-run.log");
+  const int s = std::system((command + " > " + log + " 2>&1").c_str());
+  Run r{WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s), slurp(log)};
+  INFO(command << "\n" << r.output);
+  return r;
+}
+
+const std::string exe = TETHER_EXECUTABLE;
+
+// 6 points of e in [0, 0.3], 8 transient + 12 recorded perigee passages: ~0.1 s a run.
+const std::string small = " --model.type=reduced --analysis.from=0 --analysis.to=0.3 --analysis.count=6"
+                          " --analysis.transient_orbits=8 --analysis.samples=12";
+
+Run bifurcation(const std::string& args) { return shell(exe + " bifurcation" + small + " " + args); }
+
+bool identical(const std::string& a, const std::string& b) {
+  const Run r = shell(std::string(TETHER_PYTHON) + " " + TETHER_COMPARE_SCRIPT + " " + a + " " + b);
+  INFO(r.output);
+  return r.status == 0;
+}
+
+void check_same_everywhere(const std::string& tag, const std::string& args) {
+  const std::string serial = temp_path(tag + "-serial.h5"), two = temp_path(tag + "-threads.h5"),
+                    s1 = temp_path(tag + "-s1.h5"), s2 = temp_path(tag + "-s2.h5"),
+                    merged = temp_path(tag + "-merged.h5");
+  REQUIRE(bifurcation(args + " --threads 1 --force -o " + serial).status == 0);
+  REQUIRE(bifurcation(args + " --threads 2 --force -o " + two).status == 0);
+  CHECK(identical(serial, two));
+  REQUIRE(bifurcation(args + " --shard 1/2 --force -o " + s1).status == 0);
+  REQUIRE(bifurcation(args + " --shard 2/2 --force -o " + s2).status == 0);
+  REQUIRE(shell(exe + " merge --force " + merged + " " + s2 + " " + s1).status == 0);
+  CHECK(identical(serial, merged));
+  if (std::string(TETHER_MPIRUN).empty()) {
+    WARN("built without MPI (TETHER_WITH_MPI=OFF) or no mpirun: the 2-rank run is not checked");
+    return;
+  }
+  const std::string ranks = temp_path(tag + "-ranks.h5");
+  const Run r = shell(std::string(TETHER_MPIRUN) + " --oversubscribe --allow-run-as-root -n 2 " + exe + " bifurcation" +
+                      small + " " + args + " --threads 1 --force -o " + ranks);
+  REQUIRE(r.status == 0);
+  CHECK(identical(serial, ranks));
+}
+
+}  // namespace
+
+TEST_CASE("fixed seeding: 1 or 2 threads, 2 merged shards and 2 MPI ranks give the same bits", "[sweeps][cli]") {
+  check_same_everywhere("fixed", "");
+}
+
+TEST_CASE("continuation chains with Lyapunov exponents: the same bits every way", "[sweeps][cli]") {
+  check_same_everywhere("chains", "--analysis.seeding=continuation --analysis.continuation_block=2 "
+                                  "--analysis.lyapunov=true --analysis.lyapunov_time=20000");
+}
+
+TEST_CASE("kill -9 partway then --resume gives the uninterrupted file", "[sweeps][cli][resume]") {
+  const std::string reference = temp_path("ref.h5"), out = temp_path("killed.h5");
+  REQUIRE(bifurcation("--threads 1 --force -o " + reference).status == 0);
+  fs::remove(out);
+  fs::remove(out + ".checkpoint");
+  // The test hook SIGKILLs the process right after its 3rd checkpoint record.
+  const Run k = shell("TETHER_SWEEP_ABORT_AFTER=3 " + exe + " bifurcation" + small + " --threads 2 --force -o " + out);
+  CHECK(k.status == 128 + SIGKILL);
+  CHECK_FALSE(fs::exists(out));
+  REQUIRE(fs::exists(out + ".checkpoint"));
+  // A second kill in the middle of writing a record: cut the last one short.
+  const std::string bytes = slurp(out + ".checkpoint");
+  std::ofstream(out + ".checkpoint", std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() - 20);
+
+  const Run refused = bifurcation("--threads 2 -o " + out);
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.output, Contains("pass --resume"));
+  const Run resumed = bifurcation("--threads 2 --resume -o " + out);
+  REQUIRE(resumed.status == 0);
+  CHECK_THAT(resumed.output, Contains("discarding an incomplete last record"));
+  CHECK_THAT(resumed.output, Contains("resuming: 2 of 6 points already done"));
+  CHECK(identical(reference, out));
+  CHECK_FALSE(fs::exists(out + ".checkpoint"));  // removed once the file is committed
+}
+
+TEST_CASE("SIGTERM stops the sweep cleanly and --resume finishes it", "[sweeps][cli][resume]") {
+  const std::string reference = temp_path("term-ref.h5"), out = temp_path("term.h5");
+  const std::string args = " --model.type=reduced --analysis.from=0 --analysis.to=0.3 --analysis.count=6"
+                           " --analysis.transient_orbits=20 --analysis.samples=40 --threads 1";
+  REQUIRE(shell(exe + " bifurcation" + args + " --force -o " + reference).status == 0);
+  fs::remove(out);
+  fs::remove(out + ".checkpoint");
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string command = "exec " + exe + " bifurcation" + args + " -o " + out + " > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait for the first finished point (header ~60 bytes, a record ~1 kB), then stop it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         !(fs::exists(out + ".checkpoint") && fs::file_size(out + ".checkpoint") > 200))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (fs::exists(out)) {
+    WARN("the sweep finished before SIGTERM arrived; nothing to resume");
+    return;
+  }
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 128 + SIGTERM);
+  REQUIRE(shell(exe + " bifurcation" + args + " --resume -o " + out).status == 0);
+  CHECK(identical(reference, out));
+}
+
+TEST_CASE("a checkpoint from a different case or a corrupt one is refused with a clear message",
+          "[sweeps][cli][resume]") {
+  const std::string out = temp_path("foreign.h5");
+  fs::remove(out);
+  shell("TETHER_SWEEP_ABORT_AFTER=2 " + exe + " bifurcation" + small + " --threads 1 --force -o " + out);
+  REQUIRE(fs::exists(out + ".checkpoint"));
+  const std::string good = slurp(out + ".checkpoint");
+
+  const Run other = bifurcation("--tether.damping=0.06 --resume -o " + out);
+  CHECK(other.status == 2);
+  CHECK_THAT(other.output, Contains("belongs to a different case or grid"));
+  const Run other_grid = shell(exe + " bifurcation --model.type=reduced --analysis.from=0 --analysis.to=0.3 "
+                               "--analysis.count=7 --analysis.transient_orbits=8 --analysis.samples=12 --resume -o " + out);
+  CHECK(other_grid.status == 2);
+  CHECK_THAT(other_grid.output, Contains("belongs to a different case or grid"));
+
+  std::string bad = good;
+  bad[bad.size() - 100] ^= 0x01;  // inside the last record's payload
+  std::ofstream(out + ".checkpoint", std::ios::binary | std::ios::trunc) << bad;
+  const Run corrupt = bifurcation("--resume -o " + out);
+  CHECK(corrupt.status == 2);
+  CHECK_THAT(corrupt.output, Contains("is corrupt") && Contains("checksum"));
+  CHECK_FALSE(fs::exists(out));
+  fs::remove(out + ".checkpoint");
+}
+
+TEST_CASE("merge refuses shards of different sweeps and duplicate or missing shards", "[sweeps][cli][merge]") {
+  const std::string a1 = temp_path("a1.h5"), a2 = temp_path("a2.h5"), b2 = temp_path("b2.h5"),
+                    out = temp_path("bad-merge.h5");
+  REQUIRE(bifurcation("--shard 1/2 --force -o " + a1).status == 0);
+  REQUIRE(bifurcation("--shard 2/2 --force -o " + a2).status == 0);
+  REQUIRE(bifurcation("--tether.damping=0.06 --shard 2/2 --force -o " + b2).status == 0);
+  fs::remove(out);
+  const Run mixed = shell(exe + " merge " + out + " " + a1 + " " + b2);
+  CHECK(mixed.status == 2);
+  CHECK_THAT(mixed.output, Contains("is from a different case or grid"));
+  const Run gap = shell(exe + " merge " + out + " " + a1);
+  CHECK(gap.status == 2);
+  CHECK_THAT(gap.output, Contains("shard(s) 2/2 missing"));
+  const Run twice = shell(exe + " merge " + out + " " + a1 + " " + a1 + " " + a2);
+  CHECK(twice.status == 2);
+  CHECK_THAT(twice.output, Contains("given twice"));
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("a failing grid point is recorded with its reason and the sweep goes on", "[sweeps][cli]") {
+  // S hangs 10 km below M: with M's perigee at 110 km it starts below the 100 km floor.
+  const std::string out = temp_path("reentry.h5");
+  const Run r = shell(exe + " bifurcation --model.type=full --model.nodes=2 --environment.drag=true "
+                      "--analysis.parameter=orbit.perigee_altitude --analysis.values=110e3,400e3 "
+                      "--analysis.transient_orbits=1 --analysis.samples=2 --force -o " + out);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Contains("1 ok, 1 failed"));
+  const std::string py = std::string(TETHER_PYTHON) +
+                         " -c \"import h5py; f = h5py.File('" + out + "'); g = f['bifurcation'];"
+                         " assert list(g['status'][()]) == [1, 0], g['status'][()];"
+                         " m = g['message'][0]; m = m.decode() if isinstance(m, bytes) else m;"
+                         " assert 're-entry' in m, m\"";
+  CHECK(shell(py).status == 0);
+}
+
+TEST_CASE("xarray opens the result with the grid and sample coordinates", "[sweeps][cli][hdf5]") {
+  const std::string out = temp_path("xarray.h5");
+  REQUIRE(shell(exe + " bifurcation --model.type=reduced --analysis.values=0,0.05,0.2 --analysis.transient_orbits=2 "
+                      "--analysis.samples=4 --analysis.lyapunov=true --analysis.lyapunov_time=20000 --force -o " + out)
+              .status == 0);
+  const std::string py =
+      std::string(TETHER_PYTHON) + " -c \"import xarray, numpy as np; "
+      "ds = xarray.open_dataset('" + out + "', engine='h5netcdf', group='bifurcation'); "
+      "assert list(ds.orbit_eccentricity.values) == [0.0, 0.05, 0.2], ds.orbit_eccentricity.values; "
+      "assert list(ds.sample.values) == [0, 1, 2, 3]; "
+      "assert ds.pitch.dims == ('orbit_eccentricity', 'sample'), ds.pitch.dims; "
+      "assert ds.pitch.attrs['units'] == 'rad' and ds.pitch_rate.attrs['units'] == 'rad/s'; "
+      "assert ds.status.dims == ('orbit_eccentricity',) and list(ds.status.values) == [0, 0, 0]; "
+      "assert ds.lyapunov.attrs['units'] == '1/s' and np.isfinite(ds.lyapunov.values).all(); "
+      "assert np.isfinite(ds.pitch.values).all(); "
+      "assert ds.attrs['parameter'] == 'orbit.eccentricity'\"";
+  CHECK(shell(py).status == 0);
+}
