@@ -39,7 +39,9 @@ ReducedModel ReducedModel::from_case(const Case& c) {
 
 ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
   const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
-  return {nu, p_.orbit.radius(nu), p_.orbit.nu_dot(nu), p_.orbit.nu_ddot(nu)};
+  if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0};  // no trigonometry on a circle
+  const KeplerOrbit::Rates r = p_.orbit.rates(nu);
+  return {nu, r.radius, r.nu_dot, r.nu_ddot};
 }
 
 double ReducedModel::radial_force(double s) const {
@@ -106,7 +108,7 @@ Matrix ReducedModel::jacobian(const State& q, double t) const {
 
 double ReducedModel::section(const State& q, double t) const { return std::sin(true_anomaly(q, t)); }
 
-double ReducedModel::true_anomaly(const State& q, double t) const { return frame(q, t).nu; }
+double ReducedModel::true_anomaly(const State& q, double t) const { return circular_ ? p_.nu0 + mean_motion_ * t : q[4]; }
 
 double ReducedModel::pitch(const State& q, double) const { return std::atan2(q[0], -q[2]); }
 

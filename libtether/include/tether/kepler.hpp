@@ -43,6 +43,11 @@ struct KeplerOrbit {
   double radius(double nu) const;                 // r(ν) [m]
   double nu_dot(double nu) const;                 // ν̇ [rad/s]
   double nu_ddot(double nu) const;                // ν̈ [rad/s²]
+  // r, ν̇ and ν̈ together from one cosine and one sine (the reduced model's hot path).
+  struct Rates {
+    double radius, nu_dot, nu_ddot;
+  };
+  Rates rates(double nu) const;
   double period() const;                          // 2π sqrt(a³/μ) [s]
   double mean_motion() const;                     // sqrt(μ/a³) [rad/s]
   CartesianState state(double nu) const;          // position and velocity at ν
