@@ -113,7 +113,7 @@ def fig12_13(data, out):
 def fig14(data, out):
     with h5py.File(os.path.join(data, "fig14.h5"), "r") as f:
         b = f["bifurcation"]
-        e = b["orbit.eccentricity"][:] if "orbit.eccentricity" in b else b["eccentricity"][:]
+        e = b["orbit_eccentricity"][:]
         pitch = b["pitch"][:]
         lyap = b["lyapunov"][:] if "lyapunov" in b else None
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})

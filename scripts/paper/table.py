@@ -50,13 +50,13 @@ def rows(data):
             diff = f"{100 * (ours - paper) / paper:+.2f}%"
         else:
             diff = "-"
-        fmt = (lambda v: f"{v:.4g}") if isinstance(ours, float) else str
+        fmt = (lambda v: f"{v:.6g}") if isinstance(ours, float) else str
         out.append((quantity, f"{paper} {unit}".strip(), f"{fmt(ours)} {unit}".strip(), diff, reason))
 
     t, nu, lat, lon = ts(data, "fig04", "time", "true_anomaly", "lateral", "longitudinal")
-    two_orbits = float(np.interp(2 * TWO_PI, np.unwrap(nu), t))
-    row("orbital period, 350 km circular (two orbits)", 10980, two_orbits, "s",
-        "Kepler period of the 6728 km orbit is 5492.3 s; the paper rounds to 10 980 s for two")
+    two_orbits = 2 * TWO_PI / np.polyfit(t, np.unwrap(nu), 1)[0]  # from M's mean angular rate
+    row("orbital period, 350 km circular (two orbits)", 10980, float(two_orbits), "s",
+        "M's rate in the solved relative equilibrium; the Kepler period at 6728 km is 5492.3 s, the paper rounds")
     row("free lateral period, θ̇0 = 5e-5 rad/s (numerical)", 3167.3, mean_period(upward_crossings(t, lat)), "s",
         "same method (zero crossings of x); the residual is the amplitude dependence and sampling")
     eq_full = equilibria(data, "equilibria_full")
@@ -107,7 +107,7 @@ def rows(data):
             "largest Lyapunov exponent of the reduced model from θ0 of the paper's case", relative=False)
     with h5py.File(os.path.join(data, "fig14.h5"), "r") as f:
         b = f["bifurcation"]
-        e = b["orbit.eccentricity"][:] if "orbit.eccentricity" in b else b["eccentricity"][:]
+        e = b["orbit_eccentricity"][:]
         lam = b["lyapunov"][:]
     chaotic = e[np.nonzero(lam > 0.05 * np.nanmax(lam))[0]]
     onset = float(chaotic.min()) if len(chaotic) else float("nan")

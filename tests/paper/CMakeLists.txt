@@ -1,0 +1,11 @@
+# scripts/reproduce-paper --quick end to end: every figure and every table row (issue: reproduce
+# the paper). About a minute on 2 cores, so it runs in the default suite and keeps the scripts alive.
+set(quick_out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick)
+add_test(NAME reproduce_paper_quick
+         COMMAND ${CMAKE_COMMAND} -E env TETHER_BIN=$<TARGET_FILE:tether> TETHER_QUICK_OUT=${quick_out}
+                 ${PROJECT_SOURCE_DIR}/scripts/reproduce-paper --quick
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME reproduce_paper_outputs
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction.py ${quick_out})
+set_tests_properties(reproduce_paper_quick PROPERTIES LABELS fast FIXTURES_SETUP paper_quick TIMEOUT 900)
+set_tests_properties(reproduce_paper_outputs PROPERTIES LABELS fast FIXTURES_REQUIRED paper_quick)
