@@ -150,9 +150,7 @@ int simulate(int argc, const char* const* argv) {
     cli::print_keys(std::cout, Case{});
     return 0;
   }
-  check_output_path(cl.output, cl.force);
-  if (cl.config.model.type == ModelType::reduced) return run(cl, ReducedModel::from_case(cl.config), "reduced");
-  return run(cl, FullModel::from_case(cl.config), "full");
+  return with_model(cl, [&](const auto& model, const char* name) { return run(cl, model, name); });
 }
 
 }  // namespace tether::commands
