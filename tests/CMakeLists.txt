@@ -9,7 +9,10 @@ target_link_libraries(tether_catch_main PUBLIC Catch2::Catch2)
 function(tether_test_suite name)
   add_executable(${name} ${ARGN} $<TARGET_OBJECTS:tether_catch_main>)
   target_link_libraries(${name} PRIVATE tether::analysis Catch2::Catch2)
-  target_compile_definitions(${name} PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Suites that run the real command line find it here (support/tether_command.hpp).
+  target_compile_definitions(${name} PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             TETHER_EXECUTABLE="$<TARGET_FILE:tether>")
+  add_dependencies(${name} tether)
   catch_discover_tests(${name} TEST_SPEC "~[slow]" PROPERTIES LABELS fast)
   catch_discover_tests(${name} TEST_SPEC "[slow]" PROPERTIES LABELS slow)
 endfunction()

@@ -1,7 +1,5 @@
 // The `tether` command line as a user meets it: exit statuses, error messages, output files.
 #include <H5Cpp.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -9,31 +7,17 @@
 #include <fstream>
 #include <string>
 
+#include "../support/tether_command.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using Result = tether::testing::CommandResult;
 
-Result run(const std::string& arguments) {
-  const std::string command = std::string(TETHER_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe);
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
-  const int raw = pclose(pipe);
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
-}
+Result run(const std::string& arguments) { return tether::testing::run_tether(arguments); }
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("tether-cli-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return tether::testing::temp_path(name); }
 
 }  // namespace
 

@@ -8,31 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "../support/tether_command.hpp"
+
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("tether-test-" + std::to_string(::getpid()) + "-" + name)).string();
-}
+using tether::testing::read_doubles;
+using tether::testing::read_string_attribute;
+using tether::testing::temp_path;
 
-int run(const std::string& args) {
-  const std::string cmd = std::string(TETHER_EXECUTABLE) + " " + args + " > /dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::vector<double> read_doubles(H5::H5File& f, const std::string& path) {
-  H5::DataSet ds = f.openDataSet(path);
-  std::vector<double> v(static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints()));
-  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
-  return v;
-}
-
-std::string read_string_attribute(H5::H5Object& o, const std::string& name) {
-  H5::Attribute a = o.openAttribute(name);
-  std::string s;
-  a.read(a.getStrType(), s);
-  return s;
-}
+int run(const std::string& args) { return tether::testing::run_tether(args).status; }
 
 }  // namespace
 

@@ -13,8 +13,6 @@ if(TETHER_WITH_MPI AND TETHER_MPIRUN)
   set(sweeps_mpirun "${TETHER_MPIRUN}")
 endif()
 target_compile_definitions(test_sweeps PRIVATE
-  TETHER_EXECUTABLE="$<TARGET_FILE:tether>"
   TETHER_MPIRUN="${sweeps_mpirun}"
   TETHER_PYTHON="/usr/bin/python3"
   TETHER_COMPARE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/compare_h5.py")
-add_dependencies(test_sweeps tether)
