@@ -257,15 +257,9 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
                                  const LyapunovOptions& options = {}) {
   LyapunovResult result;
   const Eigen::Index n = sys.dimension();
-  const auto invalid = [&](std::string message) {
-    result.status = Status::invalid_argument;
-    result.message = std::move(message);
-    return result;
-  };
-  if (x0.size() != n) {
-    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
-                   std::to_string(n));
-  }
+  const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
+  if (std::string m = detail::size_mismatch("initial state", x0.size(), n); !m.empty())
+    return invalid(std::move(m));
   if (options.count < 0 || options.count > n) {
     return invalid(detail::describe("count", options.count, ("[0, " + std::to_string(n) + "]").c_str()));
   }
@@ -330,15 +324,9 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
                                                const TwoTrajectoryOptions& options = {}) {
   LyapunovResult result;
   const Eigen::Index n = sys.dimension();
-  const auto invalid = [&](std::string message) {
-    result.status = Status::invalid_argument;
-    result.message = std::move(message);
-    return result;
-  };
-  if (x0.size() != n) {
-    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
-                   std::to_string(n));
-  }
+  const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
+  if (std::string m = detail::size_mismatch("initial state", x0.size(), n); !m.empty())
+    return invalid(std::move(m));
   if (std::string m = detail::check_timing(options.transient_time, options.total_time,
                                            options.renormalisation_interval, options.history_stride);
       !m.empty()) {

@@ -188,15 +188,9 @@ template <System S, SectionFunction Section>
 PoincareResult poincare_section(const S& sys, const State& x0, double t0, const Section& section,
                                 const IntegratorSettings& settings, const PoincareOptions& options = {}) {
   PoincareResult result;
-  const auto invalid = [&](std::string message) {
-    result.status = Status::invalid_argument;
-    result.message = std::move(message);
-    return result;
-  };
-  if (x0.size() != sys.dimension()) {
-    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
-                   std::to_string(sys.dimension()));
-  }
+  const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
+  if (std::string m = detail::size_mismatch("initial state", x0.size(), sys.dimension()); !m.empty())
+    return invalid(std::move(m));
   if constexpr (std::is_same_v<Section, Hyperplane>) {
     if (section.normal.size() != x0.size()) {
       return invalid("hyperplane normal size " + std::to_string(section.normal.size()) +
@@ -278,15 +272,9 @@ template <System S>
 PoincareResult stroboscopic_map(const S& sys, const State& x0, double t0, double period,
                                 const IntegratorSettings& settings, const StroboscopicOptions& options = {}) {
   PoincareResult result;
-  const auto invalid = [&](std::string message) {
-    result.status = Status::invalid_argument;
-    result.message = std::move(message);
-    return result;
-  };
-  if (x0.size() != sys.dimension()) {
-    return invalid("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
-                   std::to_string(sys.dimension()));
-  }
+  const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
+  if (std::string m = detail::size_mismatch("initial state", x0.size(), sys.dimension()); !m.empty())
+    return invalid(std::move(m));
   if (!(period > 0.0) || !std::isfinite(period)) return invalid(detail::describe("period", period, "(0, inf)"));
   if (options.count < 0) return invalid(detail::describe("count", options.count, "[0, inf)"));
   if (options.transient_periods < 0) {

@@ -35,6 +35,23 @@ std::string describe(const char* key, T value, const char* range) {
   out << key << " = " << std::setprecision(10) << value << " is outside " << range;
   return out.str();
 }
+
+// Marks a result rejected for its arguments and returns it: how every analysis entry point
+// answers bad input, with a message naming the value.
+template <class Result>
+Result rejected(Result& result, std::string message) {
+  result.status = Status::invalid_argument;
+  result.message = std::move(message);
+  return result;
+}
+
+// "what size N differs from the system dimension D", or empty when they agree.
+inline std::string size_mismatch(const char* what, long long size, long long dimension) {
+  if (size == dimension) return {};
+  return std::string(what) + " size " + std::to_string(size) + " differs from the system dimension " +
+         std::to_string(dimension);
+}
+
 }  // namespace detail
 
 }  // namespace tether::analysis
