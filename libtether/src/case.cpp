@@ -50,7 +50,7 @@ KeySpec make_key(const char* section, const char* name, const char* unit, const 
   k.assign = [sec, member](Case& c, const std::string& word) {
     T& v = c.*sec.*member;
     if constexpr (std::is_same_v<T, bool>) v = (word == "true" || word == "1" || word == "yes" || word == "on");
-    else if constexpr (std::is_same_v<T, int>) v = std::stoi(word);
+    else if constexpr (std::is_same_v<T, int>) v = static_cast<int>(std::strtod(word.c_str(), nullptr));  // "1e3" too
     else if constexpr (std::is_same_v<T, double>) v = std::strtod(word.c_str(), nullptr);
     else v = word;
   };

@@ -18,19 +18,25 @@ po::options_description case_options() {
   return desc;
 }
 
-void apply(const po::parsed_options& parsed, Case& c, std::vector<std::string>& seen, const std::string& where) {
+// Applies one source's keys in order, so that within a source the last value wins; keys in
+// `overridden` (set by the command line, which beats the case file) are skipped. Returns the
+// keys this source set.
+std::vector<std::string> apply(const po::parsed_options& parsed, Case& c, const std::vector<std::string>& overridden,
+                               const std::string& where) {
+  std::vector<std::string> set;
   for (const po::option& o : parsed.options) {
     if (o.unregistered || o.value.empty()) continue;
     if (!find_key(o.string_key)) continue;  // a command flag, handled by the caller
     if (o.value.size() != 1) throw UsageError(o.string_key + " needs exactly one value" + where);
-    if (std::find(seen.begin(), seen.end(), o.string_key) != seen.end()) continue;  // command line wins
+    if (std::find(overridden.begin(), overridden.end(), o.string_key) != overridden.end()) continue;
     try {
       set_case_value(c, o.string_key, o.value.front());
     } catch (const CaseError& e) {
       throw CaseError(std::string(e.what()) + where);
     }
-    seen.push_back(o.string_key);
+    set.push_back(o.string_key);
   }
+  return set;
 }
 
 }  // namespace
@@ -67,7 +73,11 @@ CommandLine parse(int argc, const char* const* argv, const std::vector<ExtraFlag
     throw UsageError(e.what());
   }
   po::variables_map vm;
-  po::store(parsed, vm);
+  try {
+    po::store(parsed, vm);
+  } catch (const po::error& e) {  // e.g. a key given twice on the command line
+    throw UsageError(e.what());
+  }
   cl.help = vm.count("help") > 0;
   cl.force = vm.count("force") > 0;
   cl.quiet = vm.count("quiet") > 0;
@@ -79,15 +89,15 @@ CommandLine parse(int argc, const char* const* argv, const std::vector<ExtraFlag
   }
   if (cl.help) return cl;
 
-  std::vector<std::string> seen;
-  apply(parsed, cl.config, seen, " (command line)");
+  const std::vector<std::string> from_command_line = apply(parsed, cl.config, {}, " (command line)");
   if (vm.count("case-file")) {
     cl.case_file = vm["case-file"].as<std::string>();
     std::ifstream in(cl.case_file);
     if (!std::filesystem::is_regular_file(cl.case_file) || !in)
       throw UsageError("case file " + cl.case_file + " does not exist or cannot be read");
     try {
-      apply(po::parse_config_file(in, case_options(), false), cl.config, seen, " (in " + cl.case_file + ")");
+      apply(po::parse_config_file(in, case_options(), false), cl.config, from_command_line,
+            " (in " + cl.case_file + ")");
     } catch (const po::unknown_option& e) {
       throw CaseError("unknown key '" + e.get_option_name() + "' in " + cl.case_file +
                       " (tether --help lists every key)");

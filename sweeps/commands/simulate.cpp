@@ -105,14 +105,15 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                          pitch.append(model.pitch(x, t));
                          pitch_rate.append(model.pitch_rate(x, t));
                          out_of_plane.append(model.out_of_plane(x, t));
-                         lateral.append(model.lateral(x, t));
-                         longitudinal.append(model.longitudinal(x, t));
+                         const double x_lateral = model.lateral(x, t), x_longitudinal = model.longitudinal(x, t);
+                         lateral.append(x_lateral);
+                         longitudinal.append(x_longitudinal);
                          anomaly.append(model.true_anomaly(x, t));
                          if (state) state->append(x);
                          if constexpr (std::is_same_v<Model, FullModel>) extras->append(model, x);
                          ts.push_back(t);
-                         lat.push_back(model.lateral(x, t));
-                         lon.push_back(model.longitudinal(x, t));
+                         lat.push_back(x_lateral);
+                         lon.push_back(x_longitudinal);
                          return true;
                        });
   } catch (const IntegrationError& e) {

@@ -99,3 +99,18 @@ TEST_CASE("help lists every key with its unit and default", "[cli]") {
   CHECK(run("simulate --help").status == 0);
   CHECK(run("frobnicate").status == 2);
 }
+
+TEST_CASE("a key repeated on the command line is refused; in a case file the last one wins", "[cli]") {
+  const Result r = run("simulate --model.type=reduced --output.duration=10 --output.duration=20 -o " +
+                       scratch("repeat.h5").string());
+  CHECK(r.status == 2);
+  CHECK(r.output.find("'--output.duration' cannot be specified more than once") != std::string::npos);
+  const fs::path ini = scratch("repeat.ini");
+  std::ofstream(ini) << "[model]\ntype = reduced\n[output]\nduration = 10\nduration = 20\n";
+  const fs::path out = scratch("repeat-file.h5");
+  REQUIRE(run("simulate " + ini.string() + " --force -q -o " + out.string()).status == 0);
+  H5::H5File file(out.string(), H5F_ACC_RDONLY);
+  double duration = 0.0;
+  file.openGroup("/parameters").openAttribute("output.duration").read(H5::PredType::NATIVE_DOUBLE, &duration);
+  CHECK(duration == 20.0);
+}

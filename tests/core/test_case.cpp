@@ -31,6 +31,8 @@ TEST_CASE("good values round-trip through the key table", "[case]") {
   CHECK(c.orbit.eccentricity == 0.3625);
   CHECK(c.model.type == ModelType::reduced);
   CHECK(c.environment.heating);
+  set_case_value(c, "model.nodes", "1e1");  // exponent notation for an integer key
+  CHECK(c.model.nodes == 10);
   CHECK(find_key("orbit.eccentricity")->get(c) == "0.3625");
   CHECK_NOTHROW(validate(c));
 }

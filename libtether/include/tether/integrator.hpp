@@ -110,13 +110,27 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   auto controlled = odeint::make_controlled(settings.atol, settings.rtol, max_step_or_inf(settings), Rkf78());
   double t = t0;
   if (!observe(t, static_cast<const State&>(x))) return x;
-  double h = settings.initial_step;
+  double h = settings.initial_step;  // carried across output intervals: the controller's last step
   for (long k = 1; k < count; ++k) {
     const double t_next = t0 + static_cast<double>(k) * dt;
     try {
-      odeint::integrate_adaptive(controlled, std::cref(system), x, t, t_next, std::min(h, t_next - t));
+      int rejected = 0;
+      while (t < t_next) {
+        double trial = std::min(h, t_next - t);
+        const bool last = trial == t_next - t;
+        if (controlled.try_step(std::cref(system), x, t, trial) == odeint::fail) {
+          if (++rejected > 500) throw IntegrationError(t, "step size control failed (500 rejected steps)");
+          h = trial;
+          continue;
+        }
+        rejected = 0;
+        if (!last) h = trial;  // keep the proposed step unless it was cut to land on t_next
+        if (last) t = t_next;  // land exactly, without round-off in t
+      }
     } catch (const odeint::odeint_error& e) {
       throw IntegrationError(t, std::string("step size control failed (") + e.what() + ")");
+    } catch (const std::domain_error& e) {
+      throw IntegrationError(t, e.what());
     }
     t = t_next;
     if (!x.allFinite()) throw IntegrationError(t, "state became non-finite (NaN or Inf)");
