@@ -24,9 +24,10 @@ struct Periods {
   double lateral, longitudinal;
 };
 
-Periods fig4_periods(double rtol) {
+Periods fig4_periods(double rtol, const char* stepper = "dopri5") {
   Case c = fig4_case();
   c.integrator.rtol = c.integrator.atol = rtol;
+  c.integrator.stepper = stepper;
   const FullModel model = FullModel::from_case(c);
   const auto run = testing::sample(model, model.initial_state(0.0, 5e-5), 10980.0, 1.0, integrator_settings(c));
   const auto lateral = mean_period(upward_crossings(run.time, run.lateral));
@@ -90,6 +91,13 @@ TEST_CASE("Fig. 4 periods are converged in the tolerance", "[full][convergence]"
                   << b.longitudinal);
   CHECK_THAT(a.lateral, WithinRel(b.lateral, 1e-4));
   CHECK_THAT(a.longitudinal, WithinRel(b.longitudinal, 1e-4));
+}
+
+TEST_CASE("Fig. 4 periods agree between the two steppers", "[full][convergence]") {
+  // A second method: RKF78 stepping onto each output time against Dormand-Prince's dense output.
+  const Periods a = fig4_periods(1e-10, "dopri5"), b = fig4_periods(1e-10, "rkf78");
+  CHECK_THAT(a.lateral, WithinRel(b.lateral, 1e-5));
+  CHECK_THAT(a.longitudinal, WithinRel(b.longitudinal, 1e-5));
 }
 
 TEST_CASE("energy is conserved without damping", "[full][invariant]") {
