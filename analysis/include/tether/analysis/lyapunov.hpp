@@ -308,8 +308,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
       t = t_end;
     }
   } catch (const IntegrationError& e) {
-    result.status = Status::integration_failed;
-    result.message = e.what();
+    detail::mark_integration_failed(result, e.what());
   }
   result.final_state = y.head(n);
   result.final_time = t;
@@ -377,8 +376,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
       t = t_end;
     }
   } catch (const IntegrationError& e) {
-    result.status = Status::integration_failed;
-    result.message = e.what();
+    detail::mark_integration_failed(result, e.what());
   }
   result.final_state = y.head(n);
   result.final_time = t;

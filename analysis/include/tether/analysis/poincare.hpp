@@ -243,8 +243,7 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
       result.message = "recorded " + std::to_string(result.times.size()) + " crossings";
     }
   } catch (const IntegrationError& e) {
-    result.status = Status::integration_failed;
-    result.message = e.what();
+    detail::mark_integration_failed(result, e.what());
     result.final_time = e.time();
     result.final_state.resize(0);
   }
@@ -302,8 +301,7 @@ PoincareResult stroboscopic_map(const S& sys, const State& x0, double t0, double
     }
     result.message = "recorded " + std::to_string(result.times.size()) + " samples";
   } catch (const IntegrationError& e) {
-    result.status = Status::integration_failed;
-    result.message = e.what();
+    detail::mark_integration_failed(result, e.what());
     result.final_time = e.time();
     result.final_state.resize(0);
   }

@@ -45,6 +45,13 @@ Result rejected(Result& result, std::string message) {
   return result;
 }
 
+// Marks a result whose integration stopped (IntegrationError's message says when and why).
+template <class Result>
+void mark_integration_failed(Result& result, std::string message) {
+  result.status = Status::integration_failed;
+  result.message = std::move(message);
+}
+
 // "what size N differs from the system dimension D", or empty when they agree.
 inline std::string size_mismatch(const char* what, long long size, long long dimension) {
   if (size == dimension) return {};
