@@ -32,12 +32,6 @@ double KeplerOrbit::nu_ddot(double nu) const {
   return -2.0 * (mu / (p * p * p)) * e * std::sin(nu) * w * w * w;
 }
 
-KeplerOrbit::Rates KeplerOrbit::rates(double nu) const {
-  const double w = 1.0 + e * std::cos(nu);
-  const double c2 = mu / (p * p * p);
-  return {p / w, std::sqrt(c2) * w * w, -2.0 * c2 * e * std::sin(nu) * w * w * w};
-}
-
 double KeplerOrbit::mean_motion() const {
   const double a = p / (1.0 - e * e);
   return std::sqrt(mu / (a * a * a));

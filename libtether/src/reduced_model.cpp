@@ -7,7 +7,7 @@
 namespace tether {
 
 ReducedModel::ReducedModel(const Parameters& p)
-    : p_(p), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
+    : p_(p), rates_(p.orbit), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
   if (!(p.length > 0.0)) throw std::invalid_argument("ReducedModel: tether length must be positive");
   if (!(p.stiffness > 0.0)) throw std::invalid_argument("ReducedModel: stiffness EA/(l m_S) must be positive");
   if (!(p.orbit.e >= 0.0 && p.orbit.e < 1.0)) throw std::invalid_argument("ReducedModel: eccentricity must be in [0, 1)");
@@ -39,9 +39,9 @@ ReducedModel ReducedModel::from_case(const Case& c) {
 
 ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
   const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
-  if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0};  // no trigonometry on a circle
-  const KeplerOrbit::Rates r = p_.orbit.rates(nu);
-  return {nu, r.radius, r.nu_dot, r.nu_ddot};
+  if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0, p_.mu / (p_.orbit.p * p_.orbit.p)};  // no trigonometry
+  const AnomalyRates::Values r = rates_(nu);
+  return {nu, r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2};
 }
 
 double ReducedModel::radial_force(double s) const {
@@ -55,13 +55,13 @@ void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
   const double Y = y + f.r0;
   const double D2 = x * x + Y * Y;
   const double g = p_.mu / (D2 * std::sqrt(D2));
-  const double s = std::hypot(x, y);
+  const double s = std::sqrt(x * x + y * y);  // not hypot: |x|, |y| << 1e150, and hypot is a slow call
   const double spring = radial_force(s) / s;
   const double w2 = f.nu_dot * f.nu_dot;
   dqdt[0] = vx;
   dqdt[1] = -g * x + w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x;
   dqdt[2] = vy;
-  dqdt[3] = -g * Y + w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + p_.mu / (f.r0 * f.r0) - spring * y;
+  dqdt[3] = -g * Y + w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y;
   if (!circular_) dqdt[4] = f.nu_dot;
 }
 

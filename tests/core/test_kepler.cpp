@@ -44,6 +44,22 @@ TEST_CASE("nu_ddot is the derivative of nu_dot along the orbit", "[kepler]") {
   }
 }
 
+TEST_CASE("AnomalyRates folds the constants without changing r, nu_dot, nu_ddot or mu/r^2", "[kepler]") {
+  const double mu = constants::mu_earth;
+  for (double e : {0.0, 0.1, 0.3625, 0.9}) {
+    const auto orbit = KeplerOrbit::from_perigee(mu, constants::earth_radius + 350e3, e, 0.0);
+    const AnomalyRates rates(orbit);
+    for (double nu : {0.0, 0.7, 2.0, 3.1, 5.5, 940.0}) {
+      const AnomalyRates::Values v = rates(nu);
+      // a few roundings apart: the folded constants are rounded once, the direct forms per call
+      CHECK_THAT(v.radius, WithinRel(orbit.radius(nu), 4e-16));
+      CHECK_THAT(v.nu_dot, WithinRel(orbit.nu_dot(nu), 1e-15));
+      CHECK_THAT(v.nu_ddot, WithinAbs(orbit.nu_ddot(nu), 1e-15 * std::abs(orbit.nu_dot(nu) * orbit.nu_dot(nu))));
+      CHECK_THAT(v.mu_over_r2, WithinRel(mu / (orbit.radius(nu) * orbit.radius(nu)), 1e-15));
+    }
+  }
+}
+
 TEST_CASE("Kepler's equation is solved to machine precision", "[kepler]") {
   for (double e : {0.0, 0.01, 0.5, 0.95, 0.999}) {
     for (double M : {0.0, 0.1, 1.0, 3.0, 3.14159, 6.0}) {

@@ -11,6 +11,7 @@
 // Kepler's equation M = E - e sin E is solved by Newton iteration.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace tether {
 
@@ -43,15 +44,32 @@ struct KeplerOrbit {
   double radius(double nu) const;                 // r(ν) [m]
   double nu_dot(double nu) const;                 // ν̇ [rad/s]
   double nu_ddot(double nu) const;                // ν̈ [rad/s²]
-  // r, ν̇ and ν̈ together from one cosine and one sine (the reduced model's hot path).
-  struct Rates {
-    double radius, nu_dot, nu_ddot;
-  };
-  Rates rates(double nu) const;
   double period() const;                          // 2π sqrt(a³/μ) [s]
   double mean_motion() const;                     // sqrt(μ/a³) [rad/s]
   CartesianState state(double nu) const;          // position and velocity at ν
   double true_anomaly_at(double t, double nu0) const;  // ν(t) from ν(0) = ν0, via Kepler's equation
+};
+
+// r, ν̇, ν̈ and μ/r² at ν from one sine and one cosine, with the orbit's constants folded
+// in once (the reduced model's hot path: no division besides p / w, no square root).
+class AnomalyRates {
+ public:
+  struct Values {
+    double radius;      // r [m]
+    double nu_dot;      // ν̇ [rad/s]
+    double nu_ddot;     // ν̈ [rad/s²]
+    double mu_over_r2;  // μ/r² = (μ/p²) w² [m/s²]
+  };
+  explicit AnomalyRates(const KeplerOrbit& o)
+      : p_(o.p), e_(o.e), n_(std::sqrt(o.mu / (o.p * o.p * o.p))), mu_p2_(o.mu / (o.p * o.p)) {}
+  Values operator()(double nu) const {
+    const double w = 1.0 + e_ * std::cos(nu);
+    const double w2 = w * w;
+    return {p_ / w, n_ * w2, -2.0 * n_ * n_ * e_ * std::sin(nu) * w2 * w, mu_p2_ * w2};
+  }
+
+ private:
+  double p_, e_, n_, mu_p2_;  // p [m], e, sqrt(μ/p³) [rad/s], μ/p² [m/s²]
 };
 
 // Solves M = E - e sin E for the eccentric anomaly E (0 <= e < 1), to machine precision.

@@ -63,12 +63,13 @@ class ReducedModel {
 
  private:
   struct Frame {
-    double nu, r0, nu_dot, nu_ddot;
+    double nu, r0, nu_dot, nu_ddot, mu_over_r2;
   };
   Frame frame(const State& q, double t) const;
   double radial_force(double s) const;  // k (s − l) or 0 when slack under tension_only
 
   Parameters p_;
+  AnomalyRates rates_;
   bool circular_;
   double mean_motion_;
   double s0_ = 0.0;
