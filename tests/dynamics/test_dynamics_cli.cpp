@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -76,4 +77,26 @@ TEST_CASE("tether lyapunov writes both methods, histories and per-orbit values",
   // More exponents than states is bad input (exit status 2), before any computation.
   CHECK(run("lyapunov " + tiny + "--analysis.exponents=6 -o " + out) == 2);
   CHECK_FALSE(std::filesystem::exists(out));
+}
+
+TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e-6 rad of a 1e-11 run",
+          "[cli][bifurcation]") {
+  // Requirement: 1e-6 rad is 4 orders below one pixel (2π/1000 rad) of the diagram. The
+  // points e = 0.05..0.30 are regular (the first tumbling e is 0.3157), so the two runs must
+  // agree there; in the chaotic range no tolerance gives pointwise agreement. Measured: 1.5e-7.
+  const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/fig14_bifurcation.ini";
+  const std::string points = " --analysis.values=0.05,0.15,0.25,0.30 --force -o ";
+  const std::string loose = temp_path("fig14-case.h5"), tight = temp_path("fig14-tight.h5");
+  REQUIRE(run("bifurcation " + ini + points + loose) == 0);
+  REQUIRE(run("bifurcation " + ini + " --integrator.rtol=1e-11 --integrator.atol=1e-11" + points + tight) == 0);
+  H5::H5File a(loose, H5F_ACC_RDONLY), b(tight, H5F_ACC_RDONLY);
+  const std::vector<double> p = read_doubles(a, "/bifurcation/pitch"), q = read_doubles(b, "/bifurcation/pitch");
+  REQUIRE(p.size() == 4 * 100);
+  REQUIRE(q.size() == p.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(p[i] - q[i]));
+  INFO("max |Δθ| between the case's tolerance and 1e-11: " << worst << " rad");
+  CHECK(worst < 1e-6);
+  std::filesystem::remove(loose);
+  std::filesystem::remove(tight);
 }
