@@ -16,6 +16,7 @@
 //   C = ½(ẋ² + ẏ²) − μ/D − ½ n² (x² + y²) − (μ/r0²) y + U(s),   U = ½ k (s − l)²
 // (U = 0 while slack, tension-only) is conserved.
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "tether/case.hpp"
@@ -74,6 +75,36 @@ class ReducedModel {
   double mean_motion_;
   double s0_ = 0.0;
 };
+
+// The RHS is inline: it is 4-5 lines called ~10^4 times per orbit, and the call across
+// translation units cost 10% of a bifurcation sweep (measured, 150 orbits at e = 0.3).
+inline ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
+  const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
+  if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0, p_.mu / (p_.orbit.p * p_.orbit.p)};  // no trigonometry
+  const AnomalyRates::Values r = rates_(nu);
+  return {nu, r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2};
+}
+
+inline double ReducedModel::radial_force(double s) const {
+  if (p_.spring == SpringLaw::tension_only && s < p_.length) return 0.0;
+  return p_.stiffness * (s - p_.length);
+}
+
+inline void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
+  const Frame f = frame(q, t);
+  const double x = q[0], vx = q[1], y = q[2], vy = q[3];
+  const double Y = y + f.r0;
+  const double D2 = x * x + Y * Y;
+  const double g = p_.mu / (D2 * std::sqrt(D2));
+  const double s = std::sqrt(x * x + y * y);  // not hypot: |x|, |y| << 1e150, and hypot is a slow call
+  const double spring = radial_force(s) / s;
+  const double w2 = f.nu_dot * f.nu_dot;
+  dqdt[0] = vx;
+  dqdt[1] = -g * x + w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x;
+  dqdt[2] = vy;
+  dqdt[3] = -g * Y + w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y;
+  if (!circular_) dqdt[4] = f.nu_dot;
+}
 
 static_assert(System<ReducedModel> && HasJacobian<ReducedModel> && HasSection<ReducedModel>);
 
