@@ -44,13 +44,43 @@ inline double max_step_or_inf(const IntegratorSettings& s) {
   return s.max_step > 0.0 ? s.max_step : std::numeric_limits<double>::max();
 }
 
+// Odeint's default error check, max_i |err_i| / (atol + rtol (|x_i| + |dt| |dx_i/dt|)), with
+// the same operations in the same order (hence the same bits) on Eigen arrays. Odeint's
+// generic version copies three state vectors per step (its get_unit_value returns by value):
+// three heap allocations per step, 10% of a reduced-model sweep.
+class ErrorChecker {
+ public:
+  using value_type = double;
+  using algebra_type = odeint::vector_space_algebra;
+  using operations_type = odeint::default_operations;
+
+  ErrorChecker(double atol, double rtol) : atol_(atol), rtol_(rtol) {}
+  template <class Algebra>
+  double error(Algebra&, const State& x_old, const State& dxdt_old, const State& x_err, double dt) const {
+    const double a_dxdt = std::abs(dt);
+    return (x_err.array().abs() / (atol_ + rtol_ * (x_old.array().abs() + a_dxdt * dxdt_old.array().abs())))
+        .maxCoeff();
+  }
+
+ private:
+  double atol_, rtol_;
+};
+
+template <class Stepper>
+using Controlled = odeint::controlled_runge_kutta<Stepper, ErrorChecker>;
+
+template <class Stepper>
+Controlled<Stepper> make_controlled(const IntegratorSettings& s) {
+  return Controlled<Stepper>(ErrorChecker(s.atol, s.rtol), odeint::default_step_adjuster<double, double>(max_step_or_inf(s)));
+}
+
 // Adaptive stepping with dense output: the building block of observers and events.
 template <System S>
 class DenseIntegrator {
  public:
   DenseIntegrator(const S& system, const IntegratorSettings& settings)
       : system_(system),
-        stepper_(odeint::make_dense_output(settings.atol, settings.rtol, max_step_or_inf(settings), Dopri5())),
+        stepper_(make_controlled<Dopri5>(settings)),
         initial_step_(settings.initial_step) {}
 
   void initialize(const State& x, double t) { stepper_.initialize(x, t, initial_step_); }
@@ -83,8 +113,7 @@ class DenseIntegrator {
 
  private:
   S system_;
-  odeint::dense_output_runge_kutta<odeint::controlled_runge_kutta<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag>
-      stepper_;
+  odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag> stepper_;
   double initial_step_;
 };
 
@@ -107,7 +136,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
     return x;
   }
-  auto controlled = odeint::make_controlled(settings.atol, settings.rtol, max_step_or_inf(settings), Rkf78());
+  Controlled<Rkf78> controlled = make_controlled<Rkf78>(settings);
   double t = t0;
   if (!observe(t, static_cast<const State&>(x))) return x;
   double h = settings.initial_step;  // carried across output intervals: the controller's last step
