@@ -11,6 +11,7 @@ ReducedModel::ReducedModel(const Parameters& p)
   if (!(p.length > 0.0)) throw std::invalid_argument("ReducedModel: tether length must be positive");
   if (!(p.stiffness > 0.0)) throw std::invalid_argument("ReducedModel: stiffness EA/(l m_S) must be positive");
   if (!(p.orbit.e >= 0.0 && p.orbit.e < 1.0)) throw std::invalid_argument("ReducedModel: eccentricity must be in [0, 1)");
+  if (p.mu != p.orbit.mu) throw std::invalid_argument("ReducedModel: mu differs from the orbit's mu");
   // Static stretch on the local vertical at ν0: ÿ(x = 0, y = −s) = 0, solved by Newton from s = l.
   const double r0 = p.orbit.radius(p.nu0), w2 = std::pow(p.orbit.nu_dot(p.nu0), 2), mu = p.mu;
   double s = p.length;

@@ -108,9 +108,9 @@ def rows(data):
     with h5py.File(os.path.join(data, "fig14.h5"), "r") as f:
         b = f["bifurcation"]
         e = b["orbit_eccentricity"][:]
-        per_orbit = b["lyapunov"][:] * b["orbital_period"][:]
-    # Regular motion gives ln(polynomial growth)/t ≈ 0.02-0.1 per orbit, chaos 1-2 per orbit:
-    # 0.5 per orbit sits in the gap (the threshold of tests/dynamics).
+        per_orbit = b["lyapunov_per_orbit"][:]
+    # Regular motion gives ln(polynomial growth)/t of at most about 0.1 per orbit, chaos more
+    # than about 1 per orbit: 0.5 per orbit sits in the gap (the threshold of tests/dynamics).
     chaotic = e[np.nonzero(per_orbit > 0.5)[0]]
     onset = float(chaotic.min()) if len(chaotic) else float("nan")
     row("onset of chaos in e (Fig. 14)", 0.3153, onset, "",

@@ -1,4 +1,5 @@
-// The steppers' orders of accuracy, measured against the closed-form Kepler orbit.
+// The steppers' orders of accuracy, measured against the closed-form Kepler orbit, and the
+// error measure of their step-size control against Odeint's own.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
@@ -83,5 +84,22 @@ TEST_CASE("a non-finite state stops the run with the time and the cause", "[inte
     INFO(e.what());
     CHECK(e.time() <= 1.0 + 1e-6);
     CHECK(e.time() > 0.9);
+  }
+}
+
+TEST_CASE("ErrorChecker gives Odeint's default error measure bit for bit", "[integrator]") {
+  // Oracle: odeint::default_error_checker, which ErrorChecker replaces to avoid its copies.
+  namespace odeint = boost::numeric::odeint;
+  const odeint::default_error_checker<double, odeint::vector_space_algebra, odeint::default_operations> reference(
+      1e-9, 1e-7);
+  const ErrorChecker ours(1e-9, 1e-7);
+  odeint::vector_space_algebra algebra;
+  std::srand(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const State x = State::Random(9) * 1e3, dxdt = State::Random(9), err = State::Random(9) * 1e-6;
+    for (const double dt : {0.37, -0.37, 12.5}) {
+      State scratch = err;  // Odeint's checker overwrites its error argument
+      CHECK(ours.error(algebra, x, dxdt, err, dt) == reference.error(algebra, x, dxdt, scratch, dt));
+    }
   }
 }

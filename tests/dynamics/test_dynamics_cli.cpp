@@ -83,7 +83,7 @@ TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e
           "[cli][bifurcation]") {
   // Requirement: 1e-6 rad is 4 orders below one pixel (2π/1000 rad) of the diagram. The
   // points e = 0.05..0.30 are regular (the first tumbling e is 0.3157), so the two runs must
-  // agree there; in the chaotic range no tolerance gives pointwise agreement. Measured: 1.5e-7.
+  // agree there; in the chaotic range no tolerance gives pointwise agreement. Measured: 5.7e-8.
   const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/fig14_bifurcation.ini";
   const std::string points = " --analysis.values=0.05,0.15,0.25,0.30 --force -o ";
   const std::string loose = temp_path("fig14-case.h5"), tight = temp_path("fig14-tight.h5");
@@ -93,8 +93,16 @@ TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e
   const std::vector<double> p = read_doubles(a, "/bifurcation/pitch"), q = read_doubles(b, "/bifurcation/pitch");
   REQUIRE(p.size() == 4 * 100);
   REQUIRE(q.size() == p.size());
+  for (const std::string& file : {loose, tight}) {  // every point ok, so no NaN padding below
+    H5::H5File f(file, H5F_ACC_RDONLY);
+    for (const double status : read_doubles(f, "/bifurcation/status")) CHECK(status == 0.0);
+  }
   double worst = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(p[i] - q[i]));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    REQUIRE(std::isfinite(p[i]));
+    REQUIRE(std::isfinite(q[i]));
+    worst = std::max(worst, std::abs(p[i] - q[i]));
+  }
   INFO("max |Δθ| between the case's tolerance and 1e-11: " << worst << " rad");
   CHECK(worst < 1e-6);
   std::filesystem::remove(loose);

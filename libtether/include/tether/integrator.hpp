@@ -2,7 +2,8 @@
 // Integration driver: adaptive Dormand-Prince 5(4) with dense output (the default), or
 // Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, over any tether::System.
 //
-// Error control is Odeint's per component: |err_i| <= atol + rtol (|x_i| + dt |dx_i/dt|).
+// Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
+// computed by ErrorChecker below.
 // A step failure or a non-finite state raises IntegrationError naming the time and the cause.
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
@@ -57,8 +58,8 @@ class ErrorChecker {
   ErrorChecker(double atol, double rtol) : atol_(atol), rtol_(rtol) {}
   template <class Algebra>
   double error(Algebra&, const State& x_old, const State& dxdt_old, const State& x_err, double dt) const {
-    const double a_dxdt = std::abs(dt);
-    return (x_err.array().abs() / (atol_ + rtol_ * (x_old.array().abs() + a_dxdt * dxdt_old.array().abs())))
+    const double abs_dt = std::abs(dt);
+    return (x_err.array().abs() / (atol_ + rtol_ * (x_old.array().abs() + abs_dt * dxdt_old.array().abs())))
         .maxCoeff();
   }
 

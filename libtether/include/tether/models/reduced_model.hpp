@@ -76,8 +76,8 @@ class ReducedModel {
   double s0_ = 0.0;
 };
 
-// The RHS is inline: it is 4-5 lines called ~10^4 times per orbit, and the call across
-// translation units cost 10% of a bifurcation sweep (measured, 150 orbits at e = 0.3).
+// Inline, so that frame() and radial_force() fold into the stepper's loop: −7% on the Fig. 14
+// sweep (results/BENCHMARKS.md).
 inline ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
   const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
   if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0, p_.mu / (p_.orbit.p * p_.orbit.p)};  // no trigonometry
