@@ -7,7 +7,7 @@
 namespace tether {
 
 ReducedModel::ReducedModel(const Parameters& p)
-    : p_(p), rates_(p.orbit), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
+    : p_(p), rates_(p.orbit), circle_(rates_(0.0)), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
   if (!(p.length > 0.0)) throw std::invalid_argument("ReducedModel: tether length must be positive");
   if (!(p.stiffness > 0.0)) throw std::invalid_argument("ReducedModel: stiffness EA/(l m_S) must be positive");
   if (!(p.orbit.e >= 0.0 && p.orbit.e < 1.0)) throw std::invalid_argument("ReducedModel: eccentricity must be in [0, 1)");

@@ -71,6 +71,7 @@ class ReducedModel {
 
   Parameters p_;
   AnomalyRates rates_;
+  AnomalyRates::Values circle_;  // the frame's constants when the orbit is circular
   bool circular_;
   double mean_motion_;
   double s0_ = 0.0;
@@ -80,7 +81,7 @@ class ReducedModel {
 // sweep (results/BENCHMARKS.md).
 inline ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
   const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
-  if (circular_) return {nu, p_.orbit.p, mean_motion_, 0.0, p_.mu / (p_.orbit.p * p_.orbit.p)};  // no trigonometry
+  if (circular_) return {nu, circle_.radius, circle_.nu_dot, 0.0, circle_.mu_over_r2};  // no trigonometry
   const AnomalyRates::Values r = rates_(nu);
   return {nu, r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2};
 }
