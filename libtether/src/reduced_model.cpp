@@ -7,7 +7,7 @@
 namespace tether {
 
 ReducedModel::ReducedModel(const Parameters& p)
-    : p_(p), rates_(p.orbit), circle_(rates_(0.0)), circular_(p.orbit.e == 0.0), mean_motion_(p.orbit.mean_motion()) {
+    : p_(p), rates_(p.orbit), circle_(rates_(0.0)), circular_(p.orbit.e == 0.0) {
   if (!(p.length > 0.0)) throw std::invalid_argument("ReducedModel: tether length must be positive");
   if (!(p.stiffness > 0.0)) throw std::invalid_argument("ReducedModel: stiffness EA/(l m_S) must be positive");
   if (!(p.orbit.e >= 0.0 && p.orbit.e < 1.0)) throw std::invalid_argument("ReducedModel: eccentricity must be in [0, 1)");
@@ -81,7 +81,7 @@ Matrix ReducedModel::jacobian(const State& q, double t) const {
 
 double ReducedModel::section(const State& q, double t) const { return std::sin(true_anomaly(q, t)); }
 
-double ReducedModel::true_anomaly(const State& q, double t) const { return circular_ ? p_.nu0 + mean_motion_ * t : q[4]; }
+double ReducedModel::true_anomaly(const State& q, double t) const { return circular_ ? p_.nu0 + circle_.nu_dot * t : q[4]; }
 
 double ReducedModel::pitch(const State& q, double) const { return std::atan2(q[0], -q[2]); }
 
@@ -106,7 +106,7 @@ State ReducedModel::initial_state(double pitch0, double pitch_rate0) const {
 }
 
 double ReducedModel::jacobi_constant(const State& q) const {
-  const double r0 = p_.orbit.radius(0.0), n2 = mean_motion_ * mean_motion_;
+  const double r0 = p_.orbit.radius(0.0), n2 = circle_.nu_dot * circle_.nu_dot;
   const double x = q[0], y = q[2];
   const double s = std::hypot(x, y);
   const double U = radial_force(s) == 0.0 ? 0.0 : 0.5 * p_.stiffness * (s - p_.length) * (s - p_.length);

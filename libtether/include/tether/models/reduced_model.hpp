@@ -71,16 +71,15 @@ class ReducedModel {
 
   Parameters p_;
   AnomalyRates rates_;
-  AnomalyRates::Values circle_;  // the frame's constants when the orbit is circular
+  AnomalyRates::Values circle_;  // the frame's constants when the orbit is circular (ν̇ = n)
   bool circular_;
-  double mean_motion_;
   double s0_ = 0.0;
 };
 
 // Inline, so that frame() and radial_force() fold into the stepper's loop: −7% on the Fig. 14
 // sweep (results/BENCHMARKS.md).
 inline ReducedModel::Frame ReducedModel::frame(const State& q, double t) const {
-  const double nu = circular_ ? p_.nu0 + mean_motion_ * t : q[4];
+  const double nu = circular_ ? p_.nu0 + circle_.nu_dot * t : q[4];
   if (circular_) return {nu, circle_.radius, circle_.nu_dot, 0.0, circle_.mu_over_r2};  // no trigonometry
   const AnomalyRates::Values r = rates_(nu);
   return {nu, r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2};
