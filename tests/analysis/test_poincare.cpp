@@ -58,6 +58,23 @@ TEST_CASE("harmonic oscillator: crossing times of x = 0 are (k + 1/2) pi / omega
   CHECK(r.final_time == r.times.back());
 }
 
+TEST_CASE("a scan that starts on the section does not report the start as a crossing", "[poincare]") {
+  // A continuation restarts from a located crossing, where g is zero only to rounding and
+  // may be slightly negative. Oracle: x = sin t, so with x0 = −1e-17 (x = 0 to rounding) the
+  // first upward crossing after the start is the next one, at t = 2π, not t = 1e-17.
+  const HarmonicOscillator osc{1.0};
+  const Hyperplane plane{(State(2) << 1.0, 0.0).finished(), 0.0};
+  PoincareOptions options;
+  options.max_crossings = 2;
+  for (const long transients : {0L, 1L}) {
+    options.transient_crossings = transients;
+    const State x0 = (State(2) << -1e-17, 1.0).finished();
+    const PoincareResult r = poincare_section(osc, x0, 0.0, plane, tight(), options);
+    REQUIRE(r.times.size() == 2);
+    CHECK_THAT(r.times[0], WithinAbs(2.0 * pi * static_cast<double>(1 + transients), 1e-8));
+  }
+}
+
 TEST_CASE("direction filtering: upward and downward crossings alternate", "[poincare]") {
   // cos(ω t) crosses zero downward at k even and upward at k odd.
   const HarmonicOscillator osc{2.0};

@@ -140,7 +140,8 @@ class SectionScanner {
  public:
   SectionScanner(DenseIntegrator<S>& integrator, const Section& section, Direction direction)
       : integrator_(integrator), section_(section), direction_(direction),
-        g_prev_(section_(integrator.current_state(), integrator.current_time())) {}
+        start_time_(integrator.current_time()),
+        g_prev_(section_(integrator.current_state(), start_time_)) {}
 
   // Advances to the next crossing at a time <= t_max. On success returns true and, if
   // `refine`, sets (t, x) to the located crossing; with refine = false only the bracketing
@@ -155,7 +156,8 @@ class SectionScanner {
       const double g1 = section_(integrator_.current_state(), t1);
       g_prev_ = g1;
       if (!is_crossing(g0, g1, direction_)) continue;
-      if (!refine) {
+      const bool first_step = t0 == start_time_;
+      if (!refine && !first_step) {
         if (t1 <= t_max) return true;  // the crossing lies in (t0, t1], so before t_max
         // the crossing may lie on either side of t_max: locate it to decide
       }
@@ -165,6 +167,9 @@ class SectionScanner {
       };
       const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(t0), std::abs(t1), t1 - t0});
       const double tc = g1 == 0.0 ? t1 : brent_root(g_at, t0, t1, g0, g1, tol);
+      // A scan that starts on the section (a restart from a located crossing, where g is
+      // zero only to rounding, of either sign) must not report that crossing again.
+      if (first_step && tc - t0 <= 2.0 * tol) continue;
       if (tc > t_max) return false;
       t = tc;
       if (refine) integrator_.state_at(tc, x);
@@ -177,6 +182,7 @@ class SectionScanner {
   DenseIntegrator<S>& integrator_;
   const Section& section_;
   Direction direction_;
+  double start_time_;
   double g_prev_;
   State scratch_;
 };
