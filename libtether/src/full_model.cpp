@@ -62,9 +62,9 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
   mass_.front() = p.mother_mass;
   mass_.back() = p.sub_mass;
   for (double m : mass_) inverse_mass_.push_back(1.0 / m);
-  natural_length_.assign(n + 1, le);
-  natural_length_.front() = natural_length_.back() = 0.5 * le;
-  for (double l0 : natural_length_) inverse_natural_length_.push_back(1.0 / l0);
+  natural_length_.setConstant(n + 1, le);
+  natural_length_[0] = natural_length_[n] = 0.5 * le;
+  inverse_natural_length_ = natural_length_.inverse();
   for (double l0 : natural_length_) inverse_heat_capacity_.push_back(1.0 / (env.thermal.heat_capacity * p.linear_density * l0));
   drag_area_.assign(N, env.thermal.diameter * le);
   drag_area_.front() = env.mother_area;
@@ -157,19 +157,38 @@ double FullModel::segment_tension(double ell, double inv_ell, double d_dot_dv, d
   return P > 0.0 ? P : 0.0;
 }
 
-Vec3 FullModel::gravity(const Vec3& r, double& radius) const {
-  return environment::gravity_acceleration(r, p_.mu, p_.earth_radius, env_.j2_coefficient, env_.spin_axis, env_.j2,
-                                           radius);
-}
-
 double FullModel::natural_length(const State& x, int segment) const {
   const double l0 = natural_length_[segment - 1];
   if (!env_.heating) return l0;
   return environment::natural_length(l0, env_.thermal.alpha_l, x[temperature_index(segment)], env_.thermal.T_st);
 }
 
+namespace {
+// One RHS evaluation's scratch, per thread (thread_local below, so that one model may be
+// shared by threads). The RHS runs in passes over these contiguous arrays so that the square
+// roots and divisions, most of its cycles, vectorise across nodes and segments.
+// Index k: node k (0 = M), or segment k + 1 (joining nodes k and k + 1).
+struct RhsScratch {
+  Eigen::Matrix3Xd r, wind;                   // per node: inertial position [m], velocity in the air [m/s]
+  Eigen::Matrix3Xd d, dv, centre;             // per segment: lower − upper node [m], its rate [m/s], midpoint [m]
+  Eigen::ArrayXd r2, inv_r, speed, density;   // per node: |r|², 1/|r|, |v_r|, ρ_a
+  Eigen::ArrayXd ell, inv_ell, d_dot_dv;      // per segment: ℓ, 1/ℓ, d·ḋ
+  Eigen::ArrayXd inv_natural, projected, view;  // per segment: 1/ℓ_e(T), ℓ|sin β| (0 in shadow), f
+  Eigen::Array<bool, Eigen::Dynamic, 1> lit;  // per segment centre
+
+  void resize(int nodes) {
+    const int segments = nodes - 1;
+    for (Eigen::Matrix3Xd* m : {&r, &wind}) m->resize(3, nodes);
+    for (Eigen::Matrix3Xd* m : {&d, &dv, &centre}) m->resize(3, segments);
+    for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density}) a->resize(nodes);
+    for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &inv_natural, &projected, &view}) a->resize(segments);
+    lit.resize(segments);
+  }
+};
+}  // namespace
+
 void FullModel::operator()(const State& x, State& dxdt, double) const {
-  const int N = node_count();
+  const int N = node_count(), S = N - 1;
   const Positions pos(x.data(), 3, N);
   const Positions vel(x.data() + 3 * N, 3, N);
   MutablePositions dpos(dxdt.data(), 3, N);
@@ -177,61 +196,100 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   dpos = vel;
   const Vec3 rM = pos.col(0), vM = vel.col(0);
   const Vec3& sun = env_.sun_direction;
+  const double re = p_.earth_radius;
+  thread_local RhsScratch w;
+  if (w.r.cols() != N) w.resize(N);
 
-  // Forces [N] are accumulated in acc, then turned into accelerations below.
-  acc.setZero();
-  // Segments: tension pulls each end of a taut segment toward the other; solar pressure and
-  // heating act on lit segments (shadow tested at the segment centre).
+  // Pass 1, geometry up to squared norms. Node 0's relative position is zero, not rM.
+  w.r = pos.colwise() + rM;
+  w.r.col(0) = rM;
+  w.d = pos.rightCols(S) - pos.leftCols(S);
+  w.d.col(0) = pos.col(1);
+  w.dv = vel.rightCols(S) - vel.leftCols(S);
+  w.dv.col(0) = vel.col(1);
+  w.r2 = w.r.colwise().squaredNorm().transpose();
+  w.ell = w.d.colwise().squaredNorm().transpose();
+  w.d_dot_dv = w.d.cwiseProduct(w.dv).colwise().sum().transpose();
   const bool segment_sunlight = env_.solar_pressure || env_.heating;
-  for (int j = 1; j < N; ++j) {
-    const Vec3 lower = pos.col(j), upper = j > 1 ? Vec3(pos.col(j - 1)) : Vec3::Zero();
-    const Vec3 d = lower - upper;
-    const Vec3 dv = Vec3(vel.col(j)) - (j > 1 ? Vec3(vel.col(j - 1)) : Vec3::Zero());
-    const double ell = d.norm(), inv_ell = 1.0 / ell;
-    const double inv_natural =
-        env_.heating ? 1.0 / environment::natural_length(natural_length_[j - 1], env_.thermal.alpha_l,
-                                                         x[temperature_index(j)], env_.thermal.T_st)
-                     : inverse_natural_length_[j - 1];
-    const double P = segment_tension(ell, inv_ell, d.dot(dv), inv_natural);
+  if (segment_sunlight) {
+    for (int k = 0; k < S; ++k) {
+      w.centre.col(k) = rM + 0.5 * ((k ? Vec3(pos.col(k)) : Vec3::Zero()) + Vec3(pos.col(k + 1)));
+      w.lit[k] = !environment::in_shadow(w.centre.col(k), sun, re);
+      w.projected[k] = w.lit[k] ? environment::sunlit_projected_length_squared(w.d.col(k), sun) : 0.0;
+    }
+  }
+  if (env_.drag) {
+    for (int i = 0; i < N; ++i) {
+      const Vec3 v = i ? Vec3(vM + vel.col(i)) : vM;
+      w.wind.col(i) = environment::co_rotating_wind_velocity(w.r.col(i), v, env_.earth_rotation, env_.spin_axis);
+    }
+    w.speed = w.wind.colwise().squaredNorm().transpose();
+  }
+
+  // Pass 2, the square roots and divisions, vectorised.
+  w.ell = w.ell.sqrt();
+  w.inv_ell = w.ell.inverse();
+  w.inv_r = w.r2.sqrt().inverse();
+  if (env_.heating) {
+    const auto T = x.tail(S).array();
+    for (int k = 0; k < S; ++k)
+      w.inv_natural[k] = 1.0 / environment::natural_length(natural_length_[k], env_.thermal.alpha_l, T[k],
+                                                           env_.thermal.T_st);
+    w.view = w.centre.colwise().squaredNorm().transpose();
+    for (int k = 0; k < S; ++k) w.view[k] = environment::view_factor_of_squared_distance(w.view[k], re);
+  }
+  if (segment_sunlight) w.projected = w.projected.sqrt();
+  if (env_.drag) {
+    w.speed = w.speed.sqrt();
+    const environment::DensityProfile density = density_;  // a local: provably not aliased by the stores
+    for (int i = 0; i < N; ++i) w.density[i] = density(w.r2[i] * w.inv_r[i] - re);
+  }
+  const Eigen::ArrayXd& inv_natural = env_.heating ? w.inv_natural : inverse_natural_length_;
+
+  // Pass 3, segments: tension pulls each end of a taut segment toward the other; solar
+  // pressure and heating act on lit segments (shadow tested at the segment centre). Forces
+  // [N] are accumulated in acc, then turned into accelerations below.
+  acc.setZero();
+  for (int k = 0; k < S; ++k) {
+    const double P = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]);
     if (P > 0.0) {
-      const Vec3 f = (P * inv_ell) * d;
-      acc.col(j - 1) += f;
-      acc.col(j) -= f;
+      const Vec3 f = (P * w.inv_ell[k]) * w.d.col(k);
+      acc.col(k) += f;
+      acc.col(k + 1) -= f;
     }
-    if (!segment_sunlight) continue;
-    const Vec3 centre = rM + 0.5 * (upper + lower);
-    const bool lit = !environment::in_shadow(centre, sun, p_.earth_radius);
-    const double projected = lit ? environment::sunlit_projected_length(d, sun) : 0.0;  // ℓ |sin β|
-    if (env_.solar_pressure && lit) {
+  }
+  if (env_.solar_pressure) {
+    for (int k = 0; k < S; ++k) {
+      if (!w.lit[k]) continue;
       const Vec3 f = environment::solar_pressure_plate(env_.solar_pressure_constant, env_.tether_reflectivity,
-                                                       env_.thermal.diameter * projected, sun);
-      acc.col(j - 1) += 0.5 * f;
-      acc.col(j) += 0.5 * f;
+                                                       env_.thermal.diameter * w.projected[k], sun);
+      acc.col(k) += 0.5 * f;
+      acc.col(k + 1) += 0.5 * f;
     }
-    if (env_.heating) {
-      const double phi_s = heat_.solar * projected;  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
-      const double phi_e =
-          environment::earth_ir_power(heat_.earth_ir, ell, environment::view_factor(centre, p_.earth_radius));
-      const double phi_t = environment::emitted_power(heat_.emission, x[temperature_index(j)], ell);
-      dxdt[temperature_index(j)] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[j - 1];
+  }
+  if (env_.heating) {
+    for (int k = 0; k < S; ++k) {
+      const double phi_s = heat_.solar * w.projected[k];  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
+      const double phi_e = environment::earth_ir_power(heat_.earth_ir, w.ell[k], w.view[k]);
+      const double phi_t = environment::emitted_power(heat_.emission, x[temperature_index(k + 1)], w.ell[k]);
+      dxdt[temperature_index(k + 1)] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[k];
     }
   }
 
-  // Nodes: gravity (with J2), drag on every node, solar pressure on the lit satellites.
+  // Pass 3, nodes: gravity (with J2), drag on every node, solar pressure on the lit satellites.
   // M's acceleration is absolute, the others' relative to M.
   Vec3 aM = Vec3::Zero();
   for (int i = 0; i < N; ++i) {
-    const Vec3 r = i ? Vec3(rM + pos.col(i)) : rM;
-    double radius = 0.0;
-    const Vec3 g = gravity(r, radius);
+    const Vec3 r = w.r.col(i);
+    const Vec3 g = environment::gravity_acceleration(r, w.inv_r[i], p_.mu, re, env_.j2_coefficient, env_.spin_axis,
+                                                     env_.j2);
     Vec3 force = acc.col(i);
+    const bool satellite = i == 0 || i == N - 1;
     if (env_.drag) {
-      const Vec3 v = i ? Vec3(vM + vel.col(i)) : vM;
-      const double cd = (i == 0 || i == N - 1) ? env_.satellite_drag_coefficient : env_.tether_drag_coefficient;
-      const Vec3 wind = environment::co_rotating_wind_velocity(r, v, env_.earth_rotation, env_.spin_axis);
-      force += environment::drag_force(wind, density_(radius - p_.earth_radius), cd, drag_area_[i]);
+      const double cd = satellite ? env_.satellite_drag_coefficient : env_.tether_drag_coefficient;
+      force += environment::drag_force(w.wind.col(i), w.speed[i], w.density[i], cd, drag_area_[i]);
     }
-    if (env_.solar_pressure && (i == 0 || i == N - 1) && !environment::in_shadow(r, sun, p_.earth_radius)) {
+    if (env_.solar_pressure && satellite && !environment::in_shadow(r, sun, re)) {
       const double area = i ? env_.sub_sun_area : env_.mother_sun_area;
       force += environment::solar_pressure_plate(env_.solar_pressure_constant, env_.satellite_reflectivity, area, sun);
     }

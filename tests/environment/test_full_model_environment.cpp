@@ -38,13 +38,11 @@ Amplitudes amplitudes(const Case& c) {
 TEST_CASE("combined gravity kernel equals point mass plus J2", "[environment][gravity]") {
   const Vec3 k(0.0, std::sin(0.26), std::cos(0.26));
   for (const Vec3& r : {Vec3(6.7e6, 1e5, -3e5), Vec3(-2e6, 4e6, 5e6), Vec3(0, 0, 7e6)}) {
-    double radius = 0.0;
-    const Vec3 both = environment::gravity_acceleration(r, constants::mu_earth, constants::earth_radius,
-                                                        constants::j2, k, true, radius);
+    const Vec3 both = environment::gravity_acceleration(r, 1.0 / r.norm(), constants::mu_earth,
+                                                        constants::earth_radius, constants::j2, k, true);
     const Vec3 sum = environment::point_mass_acceleration(r, constants::mu_earth) +
                      environment::j2_acceleration(r, constants::mu_earth, constants::earth_radius, constants::j2, k);
     CHECK((both - sum).norm() < 1e-15 * sum.norm() * 4);  // a few ulps: the same formula, reassociated
-    CHECK(radius == Approx(r.norm()).epsilon(1e-15));
   }
 }
 

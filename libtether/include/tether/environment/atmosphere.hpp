@@ -69,9 +69,13 @@ inline Vec3 co_rotating_wind_velocity(const Vec3& r, const Vec3& v, double omega
   return v - omega_e * k.cross(r);
 }
 
-// Drag force -½ C_D ρ S |v_r| v_r [N]; quadratic in v_rel, opposite to it.
+// Drag force -½ C_D ρ S |v_r| v_r [N]; quadratic in v_rel, opposite to it. The first form
+// takes the caller's |v_r| [m/s] (the model computes all nodes' speeds in one vectorised pass).
+inline Vec3 drag_force(const Vec3& v_rel, double speed, double rho, double cd, double area) noexcept {
+  return (-0.5 * cd * rho * area * speed) * v_rel;
+}
 inline Vec3 drag_force(const Vec3& v_rel, double rho, double cd, double area) noexcept {
-  return (-0.5 * cd * rho * area * v_rel.norm()) * v_rel;
+  return drag_force(v_rel, v_rel.norm(), rho, cd, area);
 }
 
 }  // namespace tether::environment

@@ -45,16 +45,13 @@ inline Vec3 j2_acceleration(const Vec3& r, double mu, double re, double j2, cons
   return factor * ((1.0 - 5.0 * z * z / r2) * r + (2.0 * z) * k);
 }
 
-// Point-mass plus, when with_j2, J2 acceleration [m/s²], as the two kernels above but sharing
-// one square root and one division; also returns |r| [m] for the caller's altitude. This is
-// the form the lumped-mass model calls once per node per RHS evaluation.
-inline Vec3 gravity_acceleration(const Vec3& r, double mu, double re, double j2, const Vec3& k, bool with_j2,
-                                 double& radius) noexcept {
-  const double r2 = r.squaredNorm();
-  const double inv_r = 1.0 / std::sqrt(r2);
+// Point-mass plus, when with_j2, J2 acceleration [m/s²], as the two kernels above but from
+// the caller's 1/|r| [1/m]: the lumped-mass model computes it for all nodes in one
+// vectorised pass, since its square root and division are most of this kernel's cost.
+inline Vec3 gravity_acceleration(const Vec3& r, double inv_r, double mu, double re, double j2,
+                                 const Vec3& k, bool with_j2) noexcept {
   const double inv_r2 = inv_r * inv_r;
   const double mu_inv_r3 = mu * inv_r2 * inv_r;
-  radius = r2 * inv_r;
   Vec3 g = -mu_inv_r3 * r;
   if (with_j2) {
     const double z = r.dot(k);

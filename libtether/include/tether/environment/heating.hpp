@@ -71,9 +71,12 @@ struct HeatingCoefficients {
 };
 
 // f = ½[1 - sqrt(1 - (R_E/|r_c|)²)] [-]; ½ at the surface, → (R_E/r)²/4 far away.
+// The first form takes |r_c|² [m²], so that no square root of it is needed.
+inline double view_factor_of_squared_distance(double r_c2, double re) noexcept {
+  return 0.5 * (1.0 - std::sqrt(1.0 - re * re / r_c2));
+}
 inline double view_factor(const Vec3& r_c, double re) noexcept {
-  const double ratio2 = re * re / r_c.squaredNorm();  // (R_E/|r_c|)², without a square root
-  return 0.5 * (1.0 - std::sqrt(1.0 - ratio2));
+  return view_factor_of_squared_distance(r_c.squaredNorm(), re);
 }
 
 // φ_s = α_sr I_s d ℓ |sin β| [W], unmasked (the caller zeroes it in shadow).

@@ -24,6 +24,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
+
 #include "tether/kepler.hpp"
 
 namespace tether::environment {
@@ -44,9 +46,13 @@ inline double shadow_function(const Vec3& r, const Vec3& e_sun, double re) noexc
   return (r - along * e_sun).norm() - re;
 }
 
-// ℓ |sin β| = |segment × e_sun| [m]: the segment's length projected across the sunlight.
+// ℓ |sin β| = |segment × e_sun| [m]: the segment's length projected across the sunlight;
+// and its square [m²], for callers that take the square roots of many at once.
+inline double sunlit_projected_length_squared(const Vec3& segment, const Vec3& e_sun) noexcept {
+  return segment.cross(e_sun).squaredNorm();
+}
 inline double sunlit_projected_length(const Vec3& segment, const Vec3& e_sun) noexcept {
-  return segment.cross(e_sun).norm();
+  return std::sqrt(sunlit_projected_length_squared(segment, e_sun));
 }
 
 // |sin β| [-], β = angle between the segment and e_sun; 0 for a zero-length segment.

@@ -16,11 +16,13 @@
 //   (3N positions [m], 3N velocities [m/s], n+1 segment temperatures [K]).
 // Orbital frame o-xyz at M: y = r̂_M, z = ĥ_M, x = y × z; pitch θ = atan2(ρ_x, −ρ_y).
 //
-// Space environment (physics.md §4), each switched on in Environment and applied as one
-// loop over nodes or segments inside the RHS (a switched-off term costs one branch):
+// Space environment (physics.md §4), each switched on in Environment and applied as
+// loops over nodes or segments inside the RHS (a switched-off term costs one branch):
 //   J2 gravity on every node; drag on M, S (satellite areas) and beads (S = d l_e);
 //   solar pressure on lit satellites and on lit segments (split half to each end node);
 //   heating: segment temperature states and thermal expansion of the natural lengths.
+// The RHS first gathers every node's and segment's squared norms, then takes all the square
+// roots and divisions in vectorised passes, then assembles the forces (full_model.cpp).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -127,7 +129,6 @@ class FullModel {
 
  private:
   double segment_tension(double length, double inv_length, double d_dot_dv, double inv_natural) const;
-  Vec3 gravity(const Vec3& r, double& radius) const;
   void solve_equilibrium();
 
   Parameters p_;
@@ -136,8 +137,8 @@ class FullModel {
   environment::HeatingCoefficients heat_;
   std::vector<double> mass_;            // per node [kg]
   std::vector<double> inverse_mass_;    // per node [1/kg]
-  std::vector<double> natural_length_;  // per segment, at T_st [m]
-  std::vector<double> inverse_natural_length_;  // per segment [1/m]
+  Eigen::ArrayXd natural_length_;          // per segment, at T_st [m]
+  Eigen::ArrayXd inverse_natural_length_;  // per segment [1/m]
   std::vector<double> drag_area_;       // per node [m^2]
   std::vector<double> inverse_heat_capacity_;  // per segment, 1/(c_t m_j) [K/J]
   std::vector<double> eq_depth_;        // per node, depth below M at the relative equilibrium [m]
