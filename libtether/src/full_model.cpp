@@ -305,13 +305,15 @@ double FullModel::section(const State& x, double) const {
 }
 
 std::string FullModel::check_state(const State& x, double) const {
+  // Called after every step: compares squared radii, so that no square root is taken
+  // unless a node is below the floor.
   const Vec3 rM = mother_position(x);
+  const double floor = p_.earth_radius + constants::min_altitude;
   for (int i = 0; i < node_count(); ++i) {
     const Vec3 r = i == 0 ? rM : Vec3(rM + relative_position(x, i));
-    const double h = r.norm() - p_.earth_radius;
-    if (h < constants::min_altitude)
-      return "node " + std::to_string(i) + " is at altitude " + std::to_string(h / 1e3) +
-             " km, below the 100 km floor of the atmosphere and gravity models (re-entry)";
+    if (!(r.squaredNorm() < floor * floor)) continue;
+    return "node " + std::to_string(i) + " is at altitude " + std::to_string((r.norm() - p_.earth_radius) / 1e3) +
+           " km, below the 100 km floor of the atmosphere and gravity models (re-entry)";
   }
   return {};
 }

@@ -79,23 +79,23 @@ TEST_CASE("tether lyapunov writes both methods, histories and per-orbit values",
   CHECK_FALSE(std::filesystem::exists(out));
 }
 
-TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e-6 rad of a 1e-11 run",
-          "[cli][bifurcation]") {
-  // Requirement: 1e-6 rad is 4 orders below one pixel (2π/1000 rad) of the diagram. The
-  // points e = 0.05..0.30 are regular (the first tumbling e is 0.3157), so the two runs must
-  // agree there; in the chaotic range no tolerance gives pointwise agreement. Measured: 5.7e-8.
-  const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/fig14_bifurcation.ini";
-  const std::string points = " --analysis.values=0.05,0.15,0.25,0.30 --force -o ";
-  const std::string loose = temp_path("fig14-case.h5"), tight = temp_path("fig14-tight.h5");
-  REQUIRE(run("bifurcation " + ini + points + loose) == 0);
-  REQUIRE(run("bifurcation " + ini + " --integrator.rtol=1e-11 --integrator.atol=1e-11" + points + tight) == 0);
+namespace {
+// Largest |Δθ| over the section points of `case_file` at `values` (all regular), between the
+// case's own tolerance and `reference_tolerance`; every point must be ok and finite.
+double case_tolerance_error(const std::string& case_file, const std::string& values, const std::string& options,
+                            const std::string& reference_tolerance, std::size_t points, std::size_t samples) {
+  const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/" + case_file;
+  const std::string common = " --analysis.values=" + values + " " + options + " --force -o ";
+  const std::string loose = temp_path("case-tolerance.h5"), tight = temp_path("reference-tolerance.h5");
+  REQUIRE(run("bifurcation " + ini + common + loose) == 0);
+  REQUIRE(run("bifurcation " + ini + " --integrator.rtol=" + reference_tolerance +
+              " --integrator.atol=" + reference_tolerance + common + tight) == 0);
   H5::H5File a(loose, H5F_ACC_RDONLY), b(tight, H5F_ACC_RDONLY);
   const std::vector<double> p = read_doubles(a, "/bifurcation/pitch"), q = read_doubles(b, "/bifurcation/pitch");
-  REQUIRE(p.size() == 4 * 100);
+  REQUIRE(p.size() == points * samples);
   REQUIRE(q.size() == p.size());
-  for (const std::string& file : {loose, tight}) {  // every point ok, so no NaN padding below
-    H5::H5File f(file, H5F_ACC_RDONLY);
-    for (const double status : read_doubles(f, "/bifurcation/status")) CHECK(status == 0.0);
+  for (H5::H5File* f : {&a, &b}) {  // every point ok, so no NaN padding below
+    for (const double status : read_doubles(*f, "/bifurcation/status")) CHECK(status == 0.0);
   }
   double worst = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -103,8 +103,31 @@ TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e
     REQUIRE(std::isfinite(q[i]));
     worst = std::max(worst, std::abs(p[i] - q[i]));
   }
-  INFO("max |Δθ| between the case's tolerance and 1e-11: " << worst << " rad");
-  CHECK(worst < 1e-6);
   std::filesystem::remove(loose);
   std::filesystem::remove(tight);
+  return worst;
+}
+}  // namespace
+
+// Requirement for both Fig. 14 cases: 1e-6 rad, 4 orders below one pixel (2π/1000 rad) of the
+// diagram. The points tested are regular (the first tumbling e is 0.314-0.316), so runs at
+// two tolerances must agree there; in the chaotic range no tolerance gives pointwise agreement.
+TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e-6 rad of a 1e-11 run",
+          "[cli][bifurcation]") {
+  // Reduced model, the whole 50 + 100 passages. Measured: 5.7e-8; at rtol 1e-5, 1.4e-6.
+  const double worst = case_tolerance_error("fig14_bifurcation.ini", "0.05,0.15,0.25,0.30", "", "1e-11", 4, 100);
+  INFO("max |Δθ| between the case's tolerance and 1e-11: " << worst << " rad");
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Fig. 14 full-model case: its tolerance puts the regular section points within 1e-6 rad of a 1e-8 run",
+          "[cli][bifurcation]") {
+  // Full n = 20 model, shortened to 5 + 20 passages (the whole diagram is a 30 min
+  // benchmark). The step is stability-limited on these points, so the loose tolerance costs
+  // no accuracy. Measured: 1.6e-12 (at rtol 1e-4, 8e-13; at 1e-3, 2.2e-7: the tolerance
+  // barely matters here, and the test guards the model and stepper, not the choice of 1e-5).
+  const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25",
+                                            "--analysis.transient_orbits=5 --analysis.samples=20", "1e-8", 3, 20);
+  INFO("max |Δθ| between the case's tolerance and 1e-8: " << worst << " rad");
+  CHECK(worst < 1e-6);
 }
