@@ -173,7 +173,8 @@ struct RhsScratch {
   Eigen::Matrix3Xd d, dv, centre;             // per segment: lower − upper node [m], its rate [m/s], midpoint [m]
   Eigen::ArrayXd r2, inv_r, speed, density;   // per node: |r|², 1/|r|, |v_r|, ρ_a
   Eigen::ArrayXd ell, inv_ell, d_dot_dv;      // per segment: ℓ, 1/ℓ, d·ḋ
-  Eigen::ArrayXd inv_natural, projected, view;  // per segment: 1/ℓ_e(T), ℓ|sin β| (0 in shadow), f
+  Eigen::ArrayXd natural, inv_natural;         // per segment: ℓ_e(T), 1/ℓ_e(T)
+  Eigen::ArrayXd projected, view;             // per segment: ℓ|sin β| (0 in shadow), f
   Eigen::Array<bool, Eigen::Dynamic, 1> lit;  // per segment centre
 
   void resize(int nodes) {
@@ -181,7 +182,8 @@ struct RhsScratch {
     for (Eigen::Matrix3Xd* m : {&r, &wind}) m->resize(3, nodes);
     for (Eigen::Matrix3Xd* m : {&d, &dv, &centre}) m->resize(3, segments);
     for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density}) a->resize(nodes);
-    for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &inv_natural, &projected, &view}) a->resize(segments);
+    for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &natural, &inv_natural, &projected, &view})
+      a->resize(segments);
     lit.resize(segments);
   }
 };
@@ -228,16 +230,19 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
 
   // Pass 2, the square roots and divisions, vectorised.
   w.ell = w.ell.sqrt();
-  w.inv_ell = w.ell.inverse();
   w.inv_r = w.r2.sqrt().inverse();
   if (env_.heating) {
+    // ℓ_e(T), then one division for two: q = 1/(ℓ ℓ_e) gives 1/ℓ = ℓ_e q and 1/ℓ_e = ℓ q.
     const auto T = x.tail(S).array();
     for (int k = 0; k < S; ++k)
-      w.inv_natural[k] = 1.0 / environment::natural_length(natural_length_[k], env_.thermal.alpha_l, T[k],
-                                                           env_.thermal.T_st);
+      w.natural[k] = environment::natural_length(natural_length_[k], env_.thermal.alpha_l, T[k], env_.thermal.T_st);
+    w.inv_ell = (w.ell * w.natural).inverse();
+    w.inv_natural = w.ell * w.inv_ell;
+    w.inv_ell *= w.natural;
     w.view = w.centre.colwise().squaredNorm().transpose();
     for (int k = 0; k < S; ++k) w.view[k] = environment::view_factor_of_squared_distance(w.view[k], re);
   }
+  if (!env_.heating) w.inv_ell = w.ell.inverse();
   if (segment_sunlight) w.projected = w.projected.sqrt();
   if (env_.drag) {
     w.speed = w.speed.sqrt();
