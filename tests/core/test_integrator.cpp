@@ -2,6 +2,8 @@
 // error measure of their step-size control against Odeint's own.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <vector>
 
 #include "tether/constants.hpp"
@@ -102,4 +104,70 @@ TEST_CASE("ErrorChecker gives Odeint's default error measure bit for bit", "[int
       CHECK(ours.error(algebra, x, dxdt, err, dt) == reference.error(algebra, x, dxdt, scratch, dt));
     }
   }
+}
+
+TEST_CASE("PI step control: the step settles where err = ρ and does not grow after a rejection", "[integrator]") {
+  PiStepAdjuster pi(std::numeric_limits<double>::max());
+  const int order = 5;
+  const double rho = PiStepAdjuster::target;
+  CHECK_THAT(pi.increase_step(1.0, rho, order), Catch::Matchers::WithinRel(1.0, 1e-15));  // err_prev = ρ initially
+  CHECK(pi.increase_step(1.0, 0.5 * rho, order) > 1.0);
+  CHECK(pi.increase_step(1.0, 1e-30, order) == 5.0);  // growth capped at 5x
+  PiStepAdjuster after_reject(std::numeric_limits<double>::max());
+  CHECK(after_reject.decrease_step(1.0, 10.0, order - 1) < 1.0);
+  CHECK(after_reject.increase_step(1.0, 1e-3, order) == 1.0);  // first accept after a rejection: no growth
+  PiStepAdjuster capped(0.5);
+  CHECK(capped.increase_step(1.0, 1e-3, order) == 0.5);
+  CHECK(capped.increase_step(-1.0, 1e-3, order) == -0.5);
+}
+
+TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is stability-limited",
+          "[integrator]") {
+  // u'' + 8u' + 160u = cos(εt), ε = 1e-3: eigenvalues −4 ± 12i, those of the full model's
+  // stiffest axial mode. After the transient the solution is the slow steady state
+  // u = Re[e^{iεt} / (160 − ε² + 8iε)], which accuracy alone would step in seconds, so
+  // Dormand-Prince is held at its stability limit (h ≈ 0.26). Oracles: that analytic steady
+  // state, and Odeint's default controller on the same problem, which cycles between accepts
+  // and rejects there.
+  namespace odeint = boost::numeric::odeint;
+  struct Forced {
+    long* calls;
+    void operator()(const State& x, State& dxdt, double t) const {
+      ++*calls;
+      dxdt[0] = x[1];
+      dxdt[1] = std::cos(1e-3 * t) - 160.0 * x[0] - 8.0 * x[1];
+    }
+  };
+  const double t_end = 2000.0;
+  const auto steady = [](double t) { return (std::exp(std::complex<double>(0.0, 1e-3 * t)) /
+                                             std::complex<double>(160.0 - 1e-6, 8e-3)).real(); };
+  struct Count {
+    long calls = 0, accepted = 0, rejected = 0;
+  };
+  const auto run = [&](auto controlled, Count& n) {
+    State x = State::Zero(2);
+    double t = 0.0, dt = 0.01;
+    while (t < t_end) {
+      dt = std::min(dt, t_end - t);
+      ++(controlled.try_step(Forced{&n.calls}, x, t, dt) == odeint::success ? n.accepted : n.rejected);
+    }
+    return x[0];
+  };
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-6;
+  Count pi, reference;
+  const double pi_end = run(make_controlled<Dopri5>(s), pi);
+  const double reference_end =
+      run(odeint::controlled_runge_kutta<Dopri5, ErrorChecker>(ErrorChecker(s.atol, s.rtol)), reference);
+  INFO("PI: " << pi.accepted << " accepted, " << pi.rejected << " rejected, " << pi.calls << " RHS calls");
+  INFO("Odeint's default: " << reference.accepted << " accepted, " << reference.rejected << " rejected, "
+                            << reference.calls << " RHS calls");
+  // The damped dynamics do not accumulate local errors: both stay within atol/10 of the
+  // steady state.
+  CHECK_THAT(pi_end, Catch::Matchers::WithinAbs(steady(t_end), 1e-7));
+  CHECK_THAT(reference_end, Catch::Matchers::WithinAbs(steady(t_end), 1e-7));
+  // Both ride the same stability limit; the PI controller rejects fewer steps on the way.
+  // Measured: 2130 of 9977 steps rejected against 2805 of 11083, 0.90x the RHS calls.
+  CHECK(pi.rejected < 0.85 * reference.rejected);
+  CHECK(pi.calls < 0.95 * reference.calls);
 }

@@ -8,6 +8,7 @@
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -67,12 +68,56 @@ class ErrorChecker {
   double atol_, rtol_;
 };
 
+// Step-size control: Gustafsson's PI controller (Gustafsson, ACM TOMS 17, 1991; Hairer &
+// Wanner, Solving ODEs II, §IV.2), in place of Odeint's I-controller. With err the error
+// measure above (a step is accepted when err <= 1) and q the method's order:
+//   accepted:  h ← h · clamp((ρ/err)^(k_I/q) · (err_prev/err)^(k_P/q), 0.2, 5),
+//              and no growth right after a rejection;
+//   rejected:  h ← h · max(0.9 err^(−1/q), 0.2)   (Odeint's cut, exponent −1/q).
+// k_I = 0.3, k_P = 0.4 and ρ = 0.8 are Gustafsson's values: at a steady error the step
+// settles at err = ρ. The err_prev/err term damps the accept/reject cycle of a step limited by
+// stability rather than accuracy (the full model's stiff axial modes), where the I-controller
+// rejects one step in four (results/BENCHMARKS.md).
+class PiStepAdjuster {
+ public:
+  using time_type = double;
+  using value_type = double;
+  static constexpr double integral_gain = 0.3, proportional_gain = 0.4, target = 0.8;  // k_I, k_P, ρ
+
+  explicit PiStepAdjuster(double max_dt) : max_dt_(max_dt) {}
+
+  // Odeint passes the embedded error order, q − 1, here and q to increase_step.
+  double decrease_step(double dt, double error, int error_order) {
+    rejected_ = true;
+    return limit(dt * std::max(0.9 * std::pow(error, -1.0 / (error_order + 1)), 0.2));
+  }
+  double increase_step(double dt, double error, int stepper_order) {
+    const double err = std::max(error, 1e-10);  // a zero error would ask for an infinite step
+    const double q = stepper_order;
+    double factor = std::clamp(std::pow(target / err, integral_gain / q) *
+                                   std::pow(previous_error_ / err, proportional_gain / q), 0.2, 5.0);
+    if (rejected_) factor = std::min(factor, 1.0);
+    previous_error_ = err;
+    rejected_ = false;
+    return limit(dt * factor);
+  }
+  bool check_step_size_limit(double dt) const { return std::abs(dt) <= max_dt_; }
+  double get_max_dt() const { return max_dt_; }
+
+ private:
+  double limit(double dt) const { return std::abs(dt) <= max_dt_ ? dt : std::copysign(max_dt_, dt); }
+
+  double max_dt_;
+  double previous_error_ = target;
+  bool rejected_ = false;
+};
+
 template <class Stepper>
-using Controlled = odeint::controlled_runge_kutta<Stepper, ErrorChecker>;
+using Controlled = odeint::controlled_runge_kutta<Stepper, ErrorChecker, PiStepAdjuster>;
 
 template <class Stepper>
 Controlled<Stepper> make_controlled(const IntegratorSettings& s) {
-  return Controlled<Stepper>(ErrorChecker(s.atol, s.rtol), odeint::default_step_adjuster<double, double>(max_step_or_inf(s)));
+  return Controlled<Stepper>(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
 }
 
 // Adaptive stepping with dense output: the building block of observers and events.
