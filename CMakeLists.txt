@@ -3,7 +3,7 @@ project(tether VERSION 0.1.0 DESCRIPTION "Nonlinear dynamics of flexible tethere
 
 option(TETHER_BUILD_TESTS "Build the Catch2 test suites" ON)
 option(TETHER_WITH_MPI "Build MPI support into the sweep driver" OFF)
-# x86-64-v3 (AVX2 and FMA) runs the RHS and the stepper's vector updates 1.2-1.5x faster
+# x86-64-v3 (AVX2 and FMA) runs the full model 10-30% faster
 # than the x86-64 baseline (results/BENCHMARKS.md). It is a fixed instruction set, not
 # -march=native, so every such CPU computes the same bits. Used only if the building CPU
 # has it; turn it off for a binary that must also run on older CPUs.

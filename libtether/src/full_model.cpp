@@ -167,7 +167,8 @@ namespace {
 // One RHS evaluation's scratch, per thread (thread_local below, so that one model may be
 // shared by threads). The RHS runs in passes over these contiguous arrays so that the square
 // roots and divisions, most of its cycles, vectorise across nodes and segments.
-// Index k: node k (0 = M), or segment k + 1 (joining nodes k and k + 1).
+// Index k: node k (0 = M), or segment k + 1 (joining nodes k and k + 1). Pass 1 leaves
+// squares in ell, speed and projected; pass 2 takes their square roots.
 struct RhsScratch {
   Eigen::Matrix3Xd r, wind;                   // per node: inertial position [m], velocity in the air [m/s]
   Eigen::Matrix3Xd d, dv, centre;             // per segment: lower − upper node [m], its rate [m/s], midpoint [m]
@@ -233,16 +234,17 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   w.inv_r = w.r2.sqrt().inverse();
   if (env_.heating) {
     // ℓ_e(T), then one division for two: q = 1/(ℓ ℓ_e) gives 1/ℓ = ℓ_e q and 1/ℓ_e = ℓ q.
-    const auto T = x.tail(S).array();
     for (int k = 0; k < S; ++k)
-      w.natural[k] = environment::natural_length(natural_length_[k], env_.thermal.alpha_l, T[k], env_.thermal.T_st);
+      w.natural[k] = environment::natural_length(natural_length_[k], env_.thermal.alpha_l,
+                                                 x[temperature_index(k + 1)], env_.thermal.T_st);
     w.inv_ell = (w.ell * w.natural).inverse();
     w.inv_natural = w.ell * w.inv_ell;
     w.inv_ell *= w.natural;
     w.view = w.centre.colwise().squaredNorm().transpose();
     for (int k = 0; k < S; ++k) w.view[k] = environment::view_factor_of_squared_distance(w.view[k], re);
+  } else {
+    w.inv_ell = w.ell.inverse();
   }
-  if (!env_.heating) w.inv_ell = w.ell.inverse();
   if (segment_sunlight) w.projected = w.projected.sqrt();
   if (env_.drag) {
     w.speed = w.speed.sqrt();
@@ -311,12 +313,12 @@ double FullModel::section(const State& x, double) const {
 
 std::string FullModel::check_state(const State& x, double) const {
   // Called after every step: compares squared radii, so that no square root is taken
-  // unless a node is below the floor.
+  // unless a node is below the floor. (Non-finite states are the caller's: it tests them first.)
   const Vec3 rM = mother_position(x);
-  const double floor = p_.earth_radius + constants::min_altitude;
+  const double min_radius = p_.earth_radius + constants::min_altitude;
   for (int i = 0; i < node_count(); ++i) {
     const Vec3 r = i == 0 ? rM : Vec3(rM + relative_position(x, i));
-    if (!(r.squaredNorm() < floor * floor)) continue;
+    if (r.squaredNorm() >= min_radius * min_radius) continue;
     return "node " + std::to_string(i) + " is at altitude " + std::to_string((r.norm() - p_.earth_radius) / 1e3) +
            " km, below the 100 km floor of the atmosphere and gravity models (re-entry)";
   }

@@ -107,18 +107,29 @@ TEST_CASE("ErrorChecker gives Odeint's default error measure bit for bit", "[int
 }
 
 TEST_CASE("PI step control: the step settles where err = ρ and does not grow after a rejection", "[integrator]") {
+  // Oracle: the closed form h_new/h = (ρ/err)^(0.3/q) (err_prev/err)^(0.4/q), q = 5.
+  using Catch::Matchers::WithinRel;
   PiStepAdjuster pi(std::numeric_limits<double>::max());
   const int order = 5;
   const double rho = PiStepAdjuster::target;
-  CHECK_THAT(pi.increase_step(1.0, rho, order), Catch::Matchers::WithinRel(1.0, 1e-15));  // err_prev = ρ initially
-  CHECK(pi.increase_step(1.0, 0.5 * rho, order) > 1.0);
+  CHECK_THAT(pi.increase_step(1.0, rho, order), WithinRel(1.0, 1e-15));  // err_prev = ρ initially
+  CHECK_THAT(pi.increase_step(1.0, 0.5 * rho, order), WithinRel(std::pow(2.0, 0.3 / 5 + 0.4 / 5), 1e-14));
+  CHECK_THAT(pi.increase_step(1.0, 0.25 * rho, order), WithinRel(std::pow(4.0, 0.3 / 5) * std::pow(2.0, 0.4 / 5), 1e-14));
+  double h = 1.0, err = 0.5 * rho;  // a steady error: the step grows until err = ρ, here err ∝ h^5
+  for (int k = 0; k < 200; ++k) {
+    h = pi.increase_step(h, err, order);
+    err = 0.5 * rho * std::pow(h, 5);
+  }
+  CHECK_THAT(err, WithinRel(rho, 1e-6));
   CHECK(pi.increase_step(1.0, 1e-30, order) == 5.0);  // growth capped at 5x
   PiStepAdjuster after_reject(std::numeric_limits<double>::max());
-  CHECK(after_reject.decrease_step(1.0, 10.0, order - 1) < 1.0);
+  CHECK_THAT(after_reject.decrease_step(1.0, 10.0, order - 1), WithinRel(0.9 * std::pow(10.0, -0.2), 1e-14));
   CHECK(after_reject.increase_step(1.0, 1e-3, order) == 1.0);  // first accept after a rejection: no growth
   PiStepAdjuster capped(0.5);
   CHECK(capped.increase_step(1.0, 1e-3, order) == 0.5);
   CHECK(capped.increase_step(-1.0, 1e-3, order) == -0.5);
+  CHECK_FALSE(capped.check_step_size_limit(-2.0));  // Odeint then takes get_max_dt(): backwards still
+  CHECK(capped.get_max_dt() == -0.5);
 }
 
 TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is stability-limited",

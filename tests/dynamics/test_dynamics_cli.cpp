@@ -120,12 +120,13 @@ TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e
   CHECK(worst < 1e-6);
 }
 
-TEST_CASE("Fig. 14 full-model case: its tolerance puts the regular section points within 1e-6 rad of a 1e-8 run",
+TEST_CASE("Fig. 14 full-model case: its regular section points are within 1e-6 rad of a 1e-8 run",
           "[cli][bifurcation]") {
   // Full n = 20 model, shortened to 5 + 20 passages (the whole diagram is a 30 min
   // benchmark). The step is stability-limited on these points, so the loose tolerance costs
   // no accuracy. Measured: 1.6e-12 (at rtol 1e-4, 8e-13; at 1e-3, 2.2e-7: the tolerance
-  // barely matters here, and the test guards the model and stepper, not the choice of 1e-5).
+  // barely matters here, so the test guards the model and stepper; the choice of 1e-5 rests on
+  // the whole diagram's comparison with 1e-6 in results/BENCHMARKS.md).
   const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25",
                                             "--analysis.transient_orbits=5 --analysis.samples=20", "1e-8", 3, 20);
   INFO("max |Δθ| between the case's tolerance and 1e-8: " << worst << " rad");

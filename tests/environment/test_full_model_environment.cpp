@@ -4,9 +4,14 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tether/constants.hpp"
+#include "tether/environment/atmosphere.hpp"
 #include "tether/environment/gravity.hpp"
+#include "tether/environment/heating.hpp"
+#include "tether/environment/solar.hpp"
 #include "tether/integrator.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/settings.hpp"
@@ -34,6 +39,101 @@ Amplitudes amplitudes(const Case& c) {
 }
 
 }  // namespace
+
+namespace {
+// The model's RHS written the plain way, one node or segment at a time with the scalar
+// kernels (as it was before the vectorised passes): the second method for the test below.
+State reference_rhs(const FullModel& m, const State& x) {
+  namespace env = environment;
+  const FullModel::Parameters& p = m.parameters();
+  const FullModel::Environment& e = m.environment();
+  const env::HeatingCoefficients heat(e.thermal, e.solar_flux, e.earth_temperature);
+  const int N = m.node_count();
+  State dxdt = State::Zero(x.size());
+  std::vector<Vec3> force(N, Vec3::Zero());
+  const Vec3 rM = m.mother_position(x), vM = m.mother_velocity(x);
+  const auto rel = [&](int i) { return i ? m.relative_position(x, i) : Vec3::Zero(); };
+  const auto rel_v = [&](int i) { return i ? m.relative_velocity(x, i) : Vec3::Zero(); };
+  for (int j = 1; j < N; ++j) {
+    const Vec3 d = rel(j) - rel(j - 1), dv = rel_v(j) - rel_v(j - 1);
+    const double ell = d.norm(), natural = m.natural_length(x, j), strain = ell / natural - 1.0;
+    const double P = strain > 0.0 ? std::max(0.0, p.axial_stiffness * (strain + p.damping * d.dot(dv) / (ell * natural)))
+                                  : 0.0;
+    force[j - 1] += P / ell * d;
+    force[j] -= P / ell * d;
+    const Vec3 centre = rM + 0.5 * (rel(j - 1) + rel(j));
+    const bool lit = !env::in_shadow(centre, e.sun_direction, p.earth_radius);
+    const double projected = lit ? env::sunlit_projected_length(d, e.sun_direction) : 0.0;
+    if (e.solar_pressure && lit) {
+      const Vec3 f = env::solar_pressure_element(e.solar_pressure_constant, e.tether_reflectivity, e.thermal.diameter,
+                                                 d, e.sun_direction);
+      force[j - 1] += 0.5 * f;
+      force[j] += 0.5 * f;
+    }
+    if (e.heating) {
+      const double T = x[m.temperature_index(j)];
+      const double absorbed = heat.solar * projected + env::earth_ir_power(heat.earth_ir, ell, env::view_factor(centre, p.earth_radius));
+      dxdt[m.temperature_index(j)] = (absorbed - env::emitted_power(heat.emission, T, ell)) /
+                                     (e.thermal.heat_capacity * p.linear_density * m.natural_length(j));
+    }
+  }
+  Vec3 aM = Vec3::Zero();
+  for (int i = 0; i < N; ++i) {
+    const Vec3 r = rM + rel(i), v = vM + rel_v(i);
+    const bool satellite = i == 0 || i == N - 1;
+    Vec3 a = env::point_mass_acceleration(r, p.mu);
+    if (e.j2) a += env::j2_acceleration(r, p.mu, p.earth_radius, e.j2_coefficient, e.spin_axis);
+    if (e.drag) {
+      const double area = i == 0 ? e.mother_area : i == N - 1 ? e.sub_area : e.thermal.diameter * p.length / p.beads;
+      const double cd = satellite ? e.satellite_drag_coefficient : e.tether_drag_coefficient;
+      force[i] += env::drag_force(env::co_rotating_wind_velocity(r, v, e.earth_rotation, e.spin_axis),
+                                  e.atmosphere.density(r.norm() - p.earth_radius), cd, area);
+    }
+    if (e.solar_pressure && satellite && !env::in_shadow(r, e.sun_direction, p.earth_radius)) {
+      force[i] += env::solar_pressure_plate(e.solar_pressure_constant, e.satellite_reflectivity,
+                                            i ? e.sub_sun_area : e.mother_sun_area, e.sun_direction);
+    }
+    a += force[i] / m.node_mass(i);
+    if (i == 0) aM = a;
+    dxdt.segment<3>(m.velocity_index(i)) = i ? Vec3(a - aM) : a;
+    dxdt.segment<3>(FullModel::position_index(i)) = i ? rel_v(i) : vM;
+  }
+  return dxdt;
+}
+}  // namespace
+
+TEST_CASE("the vectorised RHS equals a plain node-by-node RHS for every combination of perturbations",
+          "[environment][rhs]") {
+  // Oracle: reference_rhs above, the same physics from the scalar kernels. The two differ only
+  // in rounding (shared or reordered divisions, FMA): 1e-12 of each block's scale, plus 1e-14
+  // m/s² for the relative accelerations, which both get as a_i − a_M from |g| ≈ 9 m/s² terms
+  // (a few ulps of 9 is 2e-15). A slack segment and sun angles that put nodes in the shadow
+  // exercise the branches; the 16 models alternate on one thread and differ in size, so they
+  // also share and resize the RHS's thread-local scratch.
+  for (int flags = 0; flags < 16; ++flags) {
+    Case c;
+    c.environment = {(flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0, (flags & 8) != 0};
+    c.model.nodes = 5 + flags % 3;  // also changes the scratch size between calls
+    c.orbit.sun_angle_deg = 90.0 + 45.0 * (flags % 4);
+    const FullModel m = FullModel::from_case(c);
+    State x = m.initial_state(0.3, 2e-3);
+    x.segment<3>(FullModel::position_index(2)) *= 0.98;  // segments 2-3 slack, the rest taut
+    if (c.environment.heating) x.tail(m.segment_count()).setLinSpaced(200.0, 320.0);
+    State dxdt(x.size());
+    m(x, dxdt, 0.0);
+    const State expected = reference_rhs(m, x);
+    const Eigen::Index n3 = 3 * m.node_count();
+    INFO("flags " << flags);
+    // Blocks: v_M, relative velocities, a_M, relative accelerations, temperature rates.
+    for (const auto& [start, size] : {std::pair{Eigen::Index{0}, Eigen::Index{3}}, std::pair{Eigen::Index{3}, n3 - 3},
+                                      std::pair{n3, Eigen::Index{3}}, std::pair{n3 + 3, n3 - 3},
+                                      std::pair{2 * n3, x.size() - 2 * n3}}) {
+      if (size == 0) continue;
+      const double scale = expected.segment(start, size).cwiseAbs().maxCoeff();
+      CHECK((dxdt.segment(start, size) - expected.segment(start, size)).cwiseAbs().maxCoeff() <= 1e-12 * scale + 1e-14);
+    }
+  }
+}
 
 TEST_CASE("combined gravity kernel equals point mass plus J2", "[environment][gravity]") {
   const Vec3 k(0.0, std::sin(0.26), std::cos(0.26));

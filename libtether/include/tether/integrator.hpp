@@ -73,7 +73,7 @@ class ErrorChecker {
 // measure above (a step is accepted when err <= 1) and q the method's order:
 //   accepted:  h ← h · clamp((ρ/err)^(k_I/q) · (err_prev/err)^(k_P/q), 0.2, 5),
 //              and no growth right after a rejection;
-//   rejected:  h ← h · max(0.9 err^(−1/q), 0.2)   (Odeint's cut, exponent −1/q).
+//   rejected:  h ← h · max(0.9 err^(−1/q), 0.2)   (Hairer's cut; Odeint's is err^(−1/(q−2))).
 // k_I = 0.3, k_P = 0.4 and ρ = 0.8 are Gustafsson's values: at a steady error the step
 // settles at err = ρ. The err_prev/err term damps the accept/reject cycle of a step limited by
 // stability rather than accuracy (the full model's stiff axial modes), where the I-controller
@@ -101,8 +101,12 @@ class PiStepAdjuster {
     rejected_ = false;
     return limit(dt * factor);
   }
-  bool check_step_size_limit(double dt) const { return std::abs(dt) <= max_dt_; }
-  double get_max_dt() const { return max_dt_; }
+  // Odeint replaces a too-large trial step by get_max_dt(): keep the direction of the step.
+  bool check_step_size_limit(double dt) {
+    direction_ = dt < 0.0 ? -1.0 : 1.0;
+    return std::abs(dt) <= max_dt_;
+  }
+  double get_max_dt() const { return direction_ * max_dt_; }
 
  private:
   double limit(double dt) const { return std::abs(dt) <= max_dt_ ? dt : std::copysign(max_dt_, dt); }
@@ -110,6 +114,7 @@ class PiStepAdjuster {
   double max_dt_;
   double previous_error_ = target;
   bool rejected_ = false;
+  double direction_ = 1.0;  // sign of the last trial step
 };
 
 template <class Stepper>
