@@ -176,7 +176,6 @@ struct RhsScratch {
   Eigen::ArrayXd ell, inv_ell, d_dot_dv;      // per segment: ℓ, 1/ℓ, d·ḋ
   Eigen::ArrayXd natural, inv_natural;         // per segment: ℓ_e(T), 1/ℓ_e(T)
   Eigen::ArrayXd projected, view;             // per segment: ℓ|sin β| (0 in shadow), f
-  Eigen::Array<bool, Eigen::Dynamic, 1> lit;  // per segment centre
 
   void resize(int nodes) {
     const int segments = nodes - 1;
@@ -185,7 +184,6 @@ struct RhsScratch {
     for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density}) a->resize(nodes);
     for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &natural, &inv_natural, &projected, &view})
       a->resize(segments);
-    lit.resize(segments);
   }
 };
 }  // namespace
@@ -217,8 +215,8 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   if (segment_sunlight) {
     for (int k = 0; k < S; ++k) {
       w.centre.col(k) = rM + 0.5 * ((k ? Vec3(pos.col(k)) : Vec3::Zero()) + Vec3(pos.col(k + 1)));
-      w.lit[k] = !environment::in_shadow(w.centre.col(k), sun, re);
-      w.projected[k] = w.lit[k] ? environment::sunlit_projected_length_squared(w.d.col(k), sun) : 0.0;
+      const bool lit = !environment::in_shadow(w.centre.col(k), sun, re);
+      w.projected[k] = lit ? environment::sunlit_projected_length_squared(w.d.col(k), sun) : 0.0;
     }
   }
   if (env_.drag) {
@@ -266,8 +264,7 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
     }
   }
   if (env_.solar_pressure) {
-    for (int k = 0; k < S; ++k) {
-      if (!w.lit[k]) continue;
+    for (int k = 0; k < S; ++k) {  // a shadowed segment has projected = 0, hence no force
       const Vec3 f = environment::solar_pressure_plate(env_.solar_pressure_constant, env_.tether_reflectivity,
                                                        env_.thermal.diameter * w.projected[k], sun);
       acc.col(k) += 0.5 * f;
