@@ -61,17 +61,21 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
   mass_.assign(N, p.linear_density * le);
   mass_.front() = p.mother_mass;
   mass_.back() = p.sub_mass;
-  for (double m : mass_) inverse_mass_.push_back(1.0 / m);
+  inverse_mass_ = Eigen::Map<const Eigen::ArrayXd>(mass_.data(), N).inverse();
   natural_length_.setConstant(n + 1, le);
   natural_length_[0] = natural_length_[n] = 0.5 * le;
   inverse_natural_length_ = natural_length_.inverse();
-  for (double l0 : natural_length_) inverse_heat_capacity_.push_back(1.0 / (env.thermal.heat_capacity * p.linear_density * l0));
-  drag_area_.assign(N, env.thermal.diameter * le);
-  drag_area_.front() = env.mother_area;
-  drag_area_.back() = env.sub_area;
+  inverse_heat_capacity_ = (env.thermal.heat_capacity * p.linear_density * natural_length_).inverse();
+  drag_area_.setConstant(N, env.thermal.diameter * le);
+  drag_area_[0] = env.mother_area;
+  drag_area_[N - 1] = env.sub_area;
+  drag_coefficient_.setConstant(N, env.tether_drag_coefficient);
+  drag_coefficient_[0] = drag_coefficient_[N - 1] = env.satellite_drag_coefficient;
   perigee_dir_ = Vec3(std::cos(p.orbit.omega), std::sin(p.orbit.omega), 0.0);
   normal_dir_ = Vec3::UnitZ();
   quad_dir_ = normal_dir_.cross(perigee_dir_);
+  sun_across_.col(0) = env.sun_direction.unitOrthogonal();
+  sun_across_.col(1) = env.sun_direction.cross(sun_across_.col(0));
   solve_equilibrium();
 }
 
@@ -166,28 +170,32 @@ double FullModel::natural_length(const State& x, int segment) const {
 namespace {
 // One RHS evaluation's scratch, per thread (thread_local below, so that one model may be
 // shared by threads). The RHS runs in passes over these contiguous arrays so that the square
-// roots and divisions, most of its cycles, vectorise across nodes and segments.
-// Index k: node k (0 = M), or segment k + 1 (joining nodes k and k + 1). Pass 1 leaves
-// squares in ell, speed and projected; pass 2 takes their square roots.
+// roots, divisions and per-node factors, most of its cycles, vectorise across nodes and
+// segments. Index k: node k (0 = M), or segment k + 1 (joining nodes k and k + 1). Pass 1
+// leaves squares in ell, speed and projected, and |r_c|² in view; pass 2 replaces them.
 struct RhsScratch {
-  Eigen::Matrix3Xd r, wind;                   // per node: inertial position [m], velocity in the air [m/s]
-  Eigen::Matrix3Xd d, dv, centre;             // per segment: lower − upper node [m], its rate [m/s], midpoint [m]
-  Eigen::ArrayXd r2, inv_r, speed, density;   // per node: |r|², 1/|r|, |v_r|, ρ_a
-  Eigen::ArrayXd ell, inv_ell, d_dot_dv;      // per segment: ℓ, 1/ℓ, d·ḋ
-  Eigen::ArrayXd natural, inv_natural;         // per segment: ℓ_e(T), 1/ℓ_e(T)
-  Eigen::ArrayXd projected, view;             // per segment: ℓ|sin β| (0 in shadow), f
+  Eigen::Matrix3Xd r, wind;                  // per node: inertial position [m], velocity in the air [m/s]
+  Eigen::Matrix3Xd d, dv, pull;              // per segment: lower − upper node [m], its rate [m/s], tension force on the upper node [N]
+  Eigen::ArrayXd r2, inv_r, speed, density;  // per node: |r|², 1/|r|, |v_r|, ρ_a
+  Eigen::ArrayXd radial, axial, drag, sun;   // per node: gravity_coefficients [1/s², m/s²], drag_factor [kg/s], SRP along e_sun [N]
+  Eigen::ArrayXd ell, inv_ell, d_dot_dv;     // per segment: ℓ, 1/ℓ, d·ḋ
+  Eigen::ArrayXd natural, inv_natural;       // per segment: ℓ_e(T), 1/ℓ_e(T)
+  Eigen::ArrayXd projected, view;            // per segment: ℓ|sin β| (0 in shadow), f
 
   void resize(int nodes) {
     const int segments = nodes - 1;
     for (Eigen::Matrix3Xd* m : {&r, &wind}) m->resize(3, nodes);
-    for (Eigen::Matrix3Xd* m : {&d, &dv, &centre}) m->resize(3, segments);
-    for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density}) a->resize(nodes);
+    for (Eigen::Matrix3Xd* m : {&d, &dv, &pull}) m->resize(3, segments);
+    for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density, &radial, &axial, &drag, &sun}) a->resize(nodes);
     for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &natural, &inv_natural, &projected, &view})
       a->resize(segments);
   }
 };
 }  // namespace
 
+// Written as loops over contiguous arrays with raw pointers where the data are 3-vectors, so
+// that the compiler vectorises them across nodes (stride-3 loads); -fno-trapping-math lets it
+// turn the shadow and slack tests into selects.
 void FullModel::operator()(const State& x, State& dxdt, double) const {
   const int N = node_count(), S = N - 1;
   const Positions pos(x.data(), 3, N);
@@ -196,8 +204,9 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   MutablePositions acc(dxdt.data() + 3 * N, 3, N);
   dpos = vel;
   const Vec3 rM = pos.col(0), vM = vel.col(0);
-  const Vec3& sun = env_.sun_direction;
+  const Vec3 sun = env_.sun_direction, k_axis = env_.spin_axis;
   const double re = p_.earth_radius;
+  const bool segment_sunlight = env_.solar_pressure || env_.heating;
   thread_local RhsScratch w;
   if (w.r.cols() != N) w.resize(N);
 
@@ -211,34 +220,56 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   w.r2 = w.r.colwise().squaredNorm().transpose();
   w.ell = w.d.colwise().squaredNorm().transpose();
   w.d_dot_dv = w.d.cwiseProduct(w.dv).colwise().sum().transpose();
-  const bool segment_sunlight = env_.solar_pressure || env_.heating;
+  const double* r = w.r.data();
   if (segment_sunlight) {
+    // Segment centres in the Sun's frame (e_sun, u1, u2): the distance along the light and the
+    // square across it give the cylindrical shadow test (solar.hpp: in_shadow) and |r_c|²;
+    // the segment's squares across it give (ℓ|sin β|)² (sunlit_projected_length), without the
+    // cancellation of ℓ² − (d·e_sun)².
+    const Vec3 u1 = sun_across_.col(0), u2 = sun_across_.col(1);
+    const double* d = w.d.data();
+    double *projected = w.projected.data(), *centre2 = w.view.data();
     for (int k = 0; k < S; ++k) {
-      w.centre.col(k) = rM + 0.5 * ((k ? Vec3(pos.col(k)) : Vec3::Zero()) + Vec3(pos.col(k + 1)));
-      const bool lit = !environment::in_shadow(w.centre.col(k), sun, re);
-      w.projected[k] = lit ? environment::sunlit_projected_length_squared(w.d.col(k), sun) : 0.0;
+      const double* a = r + 3 * k;  // node k, then node k + 1
+      const double* dk = d + 3 * k;
+      const double cx = 0.5 * (a[0] + a[3]), cy = 0.5 * (a[1] + a[4]), cz = 0.5 * (a[2] + a[5]);
+      const double along = cx * sun[0] + cy * sun[1] + cz * sun[2];
+      const double c1 = cx * u1[0] + cy * u1[1] + cz * u1[2], c2 = cx * u2[0] + cy * u2[1] + cz * u2[2];
+      const double across2 = c1 * c1 + c2 * c2;
+      const double q1 = dk[0] * u1[0] + dk[1] * u1[1] + dk[2] * u1[2];
+      const double q2 = dk[0] * u2[0] + dk[1] * u2[1] + dk[2] * u2[2];
+      const bool dark = (along < 0.0) & (across2 < re * re);
+      projected[k] = dark ? 0.0 : q1 * q1 + q2 * q2;
+      centre2[k] = along * along + across2;
     }
   }
-  if (env_.drag) {
+  if (env_.drag) {  // v_r = v − ω_E k × r (atmosphere.hpp: co_rotating_wind_velocity)
+    w.wind = vel.colwise() + vM;
+    w.wind.col(0) = vM;
+    const Vec3 spin = env_.earth_rotation * k_axis;
+    double* v = w.wind.data();
     for (int i = 0; i < N; ++i) {
-      const Vec3 v = i ? Vec3(vM + vel.col(i)) : vM;
-      w.wind.col(i) = environment::co_rotating_wind_velocity(w.r.col(i), v, env_.earth_rotation, env_.spin_axis);
+      const double* ri = r + 3 * i;
+      double* vi = v + 3 * i;
+      vi[0] -= spin[1] * ri[2] - spin[2] * ri[1];
+      vi[1] -= spin[2] * ri[0] - spin[0] * ri[2];
+      vi[2] -= spin[0] * ri[1] - spin[1] * ri[0];
     }
     w.speed = w.wind.colwise().squaredNorm().transpose();
   }
 
-  // Pass 2, the square roots and divisions, vectorised.
+  // Pass 2, the square roots and divisions.
   w.ell = w.ell.sqrt();
   w.inv_r = w.r2.sqrt().inverse();
+  const Eigen::Map<const Eigen::ArrayXd> temperature(x.data() + 6 * N, env_.heating ? S : 0);
   if (env_.heating) {
     // ℓ_e(T), then one division for two: q = 1/(ℓ ℓ_e) gives 1/ℓ = ℓ_e q and 1/ℓ_e = ℓ q.
     for (int k = 0; k < S; ++k)
-      w.natural[k] = environment::natural_length(natural_length_[k], env_.thermal.alpha_l,
-                                                 x[temperature_index(k + 1)], env_.thermal.T_st);
+      w.natural[k] = environment::natural_length(natural_length_[k], env_.thermal.alpha_l, temperature[k],
+                                                 env_.thermal.T_st);
     w.inv_ell = (w.ell * w.natural).inverse();
     w.inv_natural = w.ell * w.inv_ell;
     w.inv_ell *= w.natural;
-    w.view = w.centre.colwise().squaredNorm().transpose();
     for (int k = 0; k < S; ++k) w.view[k] = environment::view_factor_of_squared_distance(w.view[k], re);
   } else {
     w.inv_ell = w.ell.inverse();
@@ -251,56 +282,70 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   }
   const Eigen::ArrayXd& inv_natural = env_.heating ? w.inv_natural : inverse_natural_length_;
 
-  // Pass 3, segments: tension pulls each end of a taut segment toward the other; solar
-  // pressure and heating act on lit segments (shadow tested at the segment centre). Forces
-  // [N] are accumulated in acc, then turned into accelerations below.
-  acc.setZero();
-  for (int k = 0; k < S; ++k) {
-    const double P = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]);
-    if (P > 0.0) {
-      const Vec3 f = (P * w.inv_ell[k]) * w.d.col(k);
-      acc.col(k) += f;
-      acc.col(k + 1) -= f;
-    }
+  // Pass 3, per-segment and per-node factors.
+  for (int k = 0; k < S; ++k) {  // tension pulls each end of a taut segment toward the other
+    const double pull = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]) * w.inv_ell[k];
+    for (int c = 0; c < 3; ++c) w.pull(c, k) = pull * w.d(c, k);
+  }
+  for (int i = 0; i < N; ++i) {
+    const double* ri = r + 3 * i;
+    const double z = ri[0] * k_axis[0] + ri[1] * k_axis[1] + ri[2] * k_axis[2];
+    const environment::GravityCoefficients g =
+        environment::gravity_coefficients(w.inv_r[i], z, p_.mu, re, env_.j2_coefficient, env_.j2);
+    w.radial[i] = g.radial;
+    w.axial[i] = g.axial;
+  }
+  if (env_.drag) {
+    for (int i = 0; i < N; ++i)
+      w.drag[i] = environment::drag_factor(w.speed[i], w.density[i], drag_coefficient_[i], drag_area_[i]);
   }
   if (env_.solar_pressure) {
-    for (int k = 0; k < S; ++k) {  // a shadowed segment has projected = 0, hence no force
-      const Vec3 f = environment::solar_pressure_plate(env_.solar_pressure_constant, env_.tether_reflectivity,
-                                                       env_.thermal.diameter * w.projected[k], sun);
-      acc.col(k) += 0.5 * f;
-      acc.col(k + 1) += 0.5 * f;
-    }
+    // A lit segment's force −P_sun (1 + α_r) d ℓ|sin β| e_sun goes half to each end node (a
+    // shadowed one has projected = 0); a lit satellite adds its plate.
+    const double half = 0.5 * environment::solar_pressure_factor(env_.solar_pressure_constant,
+                                                                 env_.tether_reflectivity, env_.thermal.diameter);
+    w.sun.head(S) = half * w.projected;
+    w.sun[S] = 0.0;
+    w.sun.tail(S) += half * w.projected;
+    if (!environment::in_shadow(rM, sun, re))
+      w.sun[0] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
+                                                     env_.mother_sun_area);
+    if (!environment::in_shadow(w.r.col(S), sun, re))
+      w.sun[S] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
+                                                     env_.sub_sun_area);
   }
   if (env_.heating) {
+    Eigen::Map<Eigen::ArrayXd> rate(dxdt.data() + 6 * N, S);
     for (int k = 0; k < S; ++k) {
       const double phi_s = heat_.solar * w.projected[k];  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
       const double phi_e = environment::earth_ir_power(heat_.earth_ir, w.ell[k], w.view[k]);
-      const double phi_t = environment::emitted_power(heat_.emission, x[temperature_index(k + 1)], w.ell[k]);
-      dxdt[temperature_index(k + 1)] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[k];
+      const double phi_t = environment::emitted_power(heat_.emission, temperature[k], w.ell[k]);
+      rate[k] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[k];
     }
   }
 
-  // Pass 3, nodes: gravity (with J2), drag on every node, solar pressure on the lit satellites.
+  // Pass 4, accelerations: a_i = radial r_i + axial k + (tension + drag v_r + SRP e_sun)/m_i.
   // M's acceleration is absolute, the others' relative to M.
-  Vec3 aM = Vec3::Zero();
+  acc.leftCols(S) = w.pull;
+  acc.col(S).setZero();
+  acc.rightCols(S) -= w.pull;
+  double* a = acc.data();
   for (int i = 0; i < N; ++i) {
-    const Vec3 r = w.r.col(i);
-    const Vec3 g = environment::gravity_acceleration(r, w.inv_r[i], p_.mu, re, env_.j2_coefficient, env_.spin_axis,
-                                                     env_.j2);
-    Vec3 force = acc.col(i);
-    const bool satellite = i == 0 || i == N - 1;
-    if (env_.drag) {
-      const double cd = satellite ? env_.satellite_drag_coefficient : env_.tether_drag_coefficient;
-      force += environment::drag_force(w.wind.col(i), w.speed[i], w.density[i], cd, drag_area_[i]);
-    }
-    if (env_.solar_pressure && satellite && !environment::in_shadow(r, sun, re)) {
-      const double area = i ? env_.sub_sun_area : env_.mother_sun_area;
-      force += environment::solar_pressure_plate(env_.solar_pressure_constant, env_.satellite_reflectivity, area, sun);
-    }
-    const Vec3 a = g + inverse_mass_[i] * force;
-    if (i == 0) aM = a;
-    acc.col(i) = i ? Vec3(a - aM) : a;
+    const double* ri = r + 3 * i;
+    double* ai = a + 3 * i;
+    for (int c = 0; c < 3; ++c) ai[c] = w.radial[i] * ri[c] + w.axial[i] * k_axis[c] + inverse_mass_[i] * ai[c];
   }
+  if (env_.drag) {
+    const double* v = w.wind.data();
+    for (int i = 0; i < N; ++i)
+      for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.drag[i] * v[3 * i + c];
+  }
+  if (env_.solar_pressure) {
+    for (int i = 0; i < N; ++i)
+      for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.sun[i] * sun[c];
+  }
+  const Vec3 aM = acc.col(0);
+  acc.rightCols(S).colwise() -= aM;
 }
 
 double FullModel::section(const State& x, double) const {

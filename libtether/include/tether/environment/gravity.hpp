@@ -45,20 +45,31 @@ inline Vec3 j2_acceleration(const Vec3& r, double mu, double re, double j2, cons
   return factor * ((1.0 - 5.0 * z * z / r2) * r + (2.0 * z) * k);
 }
 
-// Point-mass plus, when with_j2, J2 acceleration [m/s²], as the two kernels above but from
-// the caller's 1/|r| [1/m]: the lumped-mass model computes it for all nodes in one
-// vectorised pass, since its square root and division are most of this kernel's cost.
-inline Vec3 gravity_acceleration(const Vec3& r, double inv_r, double mu, double re, double j2,
-                                 const Vec3& k, bool with_j2) noexcept {
+// The same field in coefficient form, g = radial r + axial k, from the caller's 1/|r| [1/m]
+// and z = r·k [m]:
+//   radial = −μ/r³ + f (1 − 5 z²/r²)  [1/s²],   axial = 2 f z  [m/s²],   f = −(3/2) J2 μ R_E²/r⁵
+// (f = 0 unless with_j2). The lumped-mass model evaluates it for all nodes in one vectorised
+// pass, after another has taken every node's 1/|r|: the square root and division are most
+// of this kernel's cost.
+struct GravityCoefficients {
+  double radial;  // [1/s²]
+  double axial;   // [m/s²]
+};
+inline GravityCoefficients gravity_coefficients(double inv_r, double z, double mu, double re, double j2,
+                                                bool with_j2) noexcept {
   const double inv_r2 = inv_r * inv_r;
   const double mu_inv_r3 = mu * inv_r2 * inv_r;
-  Vec3 g = -mu_inv_r3 * r;
-  if (with_j2) {
-    const double z = r.dot(k);
-    const double factor = -1.5 * j2 * re * re * mu_inv_r3 * inv_r2;
-    g += factor * ((1.0 - 5.0 * z * z * inv_r2) * r + (2.0 * z) * k);
-  }
-  return g;
+  if (!with_j2) return {-mu_inv_r3, 0.0};
+  const double f = -1.5 * j2 * re * re * mu_inv_r3 * inv_r2;
+  return {-mu_inv_r3 + f * (1.0 - 5.0 * z * z * inv_r2), 2.0 * f * z};
+}
+
+// Point-mass plus, when with_j2, J2 acceleration [m/s²], as the two kernels above but from
+// the caller's 1/|r| [1/m], through gravity_coefficients.
+inline Vec3 gravity_acceleration(const Vec3& r, double inv_r, double mu, double re, double j2,
+                                 const Vec3& k, bool with_j2) noexcept {
+  const GravityCoefficients c = gravity_coefficients(inv_r, r.dot(k), mu, re, j2, with_j2);
+  return c.radial * r + c.axial * k;
 }
 
 // J2 part of the potential per unit mass: +(μ/r) J2 (R_E/r)² P2(sin φ)  [m²/s²].

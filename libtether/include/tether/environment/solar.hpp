@@ -61,9 +61,13 @@ inline double abs_sin_beta(const Vec3& segment, const Vec3& e_sun) noexcept {
   return length > 0.0 ? sunlit_projected_length(segment, e_sun) / length : 0.0;
 }
 
-// SRP force on a Sun-facing plate of area S [N] (unmasked).
+// SRP force on a Sun-facing plate of area S [N] (unmasked), and its component along e_sun,
+// -P_sun (1 + α_r) S [N], for callers that sum the areas first.
+inline double solar_pressure_factor(double p_sun, double alpha_r, double area) noexcept {
+  return -p_sun * (1.0 + alpha_r) * area;
+}
 inline Vec3 solar_pressure_plate(double p_sun, double alpha_r, double area, const Vec3& e_sun) noexcept {
-  return (-p_sun * (1.0 + alpha_r) * area) * e_sun;
+  return solar_pressure_factor(p_sun, alpha_r, area) * e_sun;
 }
 
 // SRP force on a cylindrical tether element of diameter d spanning segment_vector [N] (unmasked).

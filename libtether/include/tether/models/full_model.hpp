@@ -136,15 +136,16 @@ class FullModel {
   environment::DensityProfile density_;
   environment::HeatingCoefficients heat_;
   std::vector<double> mass_;            // per node [kg]
-  std::vector<double> inverse_mass_;    // per node [1/kg]
+  Eigen::ArrayXd inverse_mass_;            // per node [1/kg]
   Eigen::ArrayXd natural_length_;          // per segment, at T_st [m]
   Eigen::ArrayXd inverse_natural_length_;  // per segment [1/m]
-  std::vector<double> drag_area_;       // per node [m^2]
-  std::vector<double> inverse_heat_capacity_;  // per segment, 1/(c_t m_j) [K/J]
+  Eigen::ArrayXd drag_area_, drag_coefficient_;  // per node: S [m^2], C_D [-]
+  Eigen::ArrayXd inverse_heat_capacity_;   // per segment, 1/(c_t m_j) [K/J]
   std::vector<double> eq_depth_;        // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
+  Eigen::Matrix<double, 3, 2> sun_across_;    // unit u1, u2 completing e_sun to an orthonormal basis
 };
 
 static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel>);
