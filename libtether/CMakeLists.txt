@@ -13,7 +13,8 @@ target_link_libraries(tether_core PUBLIC Eigen3::Eigen Boost::headers)
 configure_file(include/tether/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tether/version.hpp @ONLY)
 target_include_directories(tether_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The RHS kernels call sqrt/pow on every node; without errno semantics GCC may inline and
-# share them. Without trapping semantics (no FP exception is ever unmasked here) it may turn
-# the shadow and slack tests into selects, and so vectorise those loops. No other math flag
-# is relaxed: IEEE results are unchanged.
-target_compile_options(tether_core PUBLIC -fno-math-errno -fno-trapping-math)
+# share them. Without trapping semantics it may turn the RHS's shadow and slack tests into
+# selects, and so vectorise those loops; the library never reads FP flags or unmasks traps,
+# but its RHS may now raise flags spuriously, so this one stays PRIVATE (the headers compute
+# the same values either way). No other math flag is relaxed: IEEE results are unchanged.
+target_compile_options(tether_core PUBLIC -fno-math-errno PRIVATE -fno-trapping-math)

@@ -175,27 +175,30 @@ namespace {
 // leaves squares in ell, speed and projected, and |r_c|² in view; pass 2 replaces them.
 struct RhsScratch {
   Eigen::Matrix3Xd r, wind;                  // per node: inertial position [m], velocity in the air [m/s]
-  Eigen::Matrix3Xd d, dv, pull;              // per segment: lower − upper node [m], its rate [m/s], tension force on the upper node [N]
+  Eigen::Matrix3Xd d, dv, pull;              // per segment: lower − upper node [m], its rate [m/s],
+                                             //   tension force on the upper node [N]
   Eigen::ArrayXd r2, inv_r, speed, density;  // per node: |r|², 1/|r|, |v_r|, ρ_a
-  Eigen::ArrayXd radial, axial, drag, sun;   // per node: gravity_coefficients [1/s², m/s²], drag_factor [kg/s], SRP along e_sun [N]
+  Eigen::ArrayXd radial, axial, drag, srp;   // per node: gravity_coefficients [1/s², m/s²],
+                                             //   drag_factor [kg/s], SRP force along e_sun [N]
   Eigen::ArrayXd ell, inv_ell, d_dot_dv;     // per segment: ℓ, 1/ℓ, d·ḋ
   Eigen::ArrayXd natural, inv_natural;       // per segment: ℓ_e(T), 1/ℓ_e(T)
   Eigen::ArrayXd projected, view;            // per segment: ℓ|sin β| (0 in shadow), f
+  Eigen::ArrayXd element_srp;                // per segment: SRP force along e_sun [N]
 
   void resize(int nodes) {
     const int segments = nodes - 1;
     for (Eigen::Matrix3Xd* m : {&r, &wind}) m->resize(3, nodes);
     for (Eigen::Matrix3Xd* m : {&d, &dv, &pull}) m->resize(3, segments);
-    for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density, &radial, &axial, &drag, &sun}) a->resize(nodes);
-    for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &natural, &inv_natural, &projected, &view})
+    for (Eigen::ArrayXd* a : {&r2, &inv_r, &speed, &density, &radial, &axial, &drag, &srp}) a->resize(nodes);
+    for (Eigen::ArrayXd* a : {&ell, &inv_ell, &d_dot_dv, &natural, &inv_natural, &projected, &view, &element_srp})
       a->resize(segments);
   }
 };
 }  // namespace
 
-// Written as loops over contiguous arrays with raw pointers where the data are 3-vectors, so
-// that the compiler vectorises them across nodes (stride-3 loads); -fno-trapping-math lets it
-// turn the shadow and slack tests into selects.
+// Loops over 3-vectors read the flat arrays through raw pointers, so that the compiler
+// vectorises them across nodes (stride-3 loads); -fno-trapping-math lets it turn the shadow
+// and slack tests into selects.
 void FullModel::operator()(const State& x, State& dxdt, double) const {
   const int N = node_count(), S = N - 1;
   const Positions pos(x.data(), 3, N);
@@ -223,37 +226,30 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   const double* r = w.r.data();
   if (segment_sunlight) {
     // Segment centres in the Sun's frame (e_sun, u1, u2): the distance along the light and the
-    // square across it give the cylindrical shadow test (solar.hpp: in_shadow) and |r_c|²;
-    // the segment's squares across it give (ℓ|sin β|)² (sunlit_projected_length), without the
-    // cancellation of ℓ² − (d·e_sun)².
+    // square across it give the shadow test and |r_c|²; the segment's squares across it give
+    // (ℓ|sin β|)² = |d × e_sun|² (solar.hpp: sunlit_projected_length).
     const Vec3 u1 = sun_across_.col(0), u2 = sun_across_.col(1);
     const double* d = w.d.data();
     double *projected = w.projected.data(), *centre2 = w.view.data();
     for (int k = 0; k < S; ++k) {
-      const double* a = r + 3 * k;  // node k, then node k + 1
+      const double* ends = r + 3 * k;  // node k, then node k + 1
       const double* dk = d + 3 * k;
-      const double cx = 0.5 * (a[0] + a[3]), cy = 0.5 * (a[1] + a[4]), cz = 0.5 * (a[2] + a[5]);
+      const double cx = 0.5 * (ends[0] + ends[3]), cy = 0.5 * (ends[1] + ends[4]), cz = 0.5 * (ends[2] + ends[5]);
       const double along = cx * sun[0] + cy * sun[1] + cz * sun[2];
       const double c1 = cx * u1[0] + cy * u1[1] + cz * u1[2], c2 = cx * u2[0] + cy * u2[1] + cz * u2[2];
       const double across2 = c1 * c1 + c2 * c2;
       const double q1 = dk[0] * u1[0] + dk[1] * u1[1] + dk[2] * u1[2];
       const double q2 = dk[0] * u2[0] + dk[1] * u2[1] + dk[2] * u2[2];
-      const bool dark = (along < 0.0) & (across2 < re * re);
-      projected[k] = dark ? 0.0 : q1 * q1 + q2 * q2;
+      projected[k] = environment::in_cylindrical_shadow(along, across2, re) ? 0.0 : q1 * q1 + q2 * q2;
       centre2[k] = along * along + across2;
     }
   }
-  if (env_.drag) {  // v_r = v − ω_E k × r (atmosphere.hpp: co_rotating_wind_velocity)
+  if (env_.drag) {
     w.wind = vel.colwise() + vM;
     w.wind.col(0) = vM;
-    const Vec3 spin = env_.earth_rotation * k_axis;
-    double* v = w.wind.data();
     for (int i = 0; i < N; ++i) {
-      const double* ri = r + 3 * i;
-      double* vi = v + 3 * i;
-      vi[0] -= spin[1] * ri[2] - spin[2] * ri[1];
-      vi[1] -= spin[2] * ri[0] - spin[0] * ri[2];
-      vi[2] -= spin[0] * ri[1] - spin[1] * ri[0];
+      Eigen::Map<Vec3> vi(w.wind.data() + 3 * i);
+      vi = environment::co_rotating_wind_velocity(Eigen::Map<const Vec3>(r + 3 * i), vi, env_.earth_rotation, k_axis);
     }
     w.speed = w.wind.colwise().squaredNorm().transpose();
   }
@@ -261,7 +257,7 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   // Pass 2, the square roots and divisions.
   w.ell = w.ell.sqrt();
   w.inv_r = w.r2.sqrt().inverse();
-  const Eigen::Map<const Eigen::ArrayXd> temperature(x.data() + 6 * N, env_.heating ? S : 0);
+  const Eigen::Map<const Eigen::ArrayXd> temperature(x.data() + temperature_index(1), env_.heating ? S : 0);
   if (env_.heating) {
     // ℓ_e(T), then one division for two: q = 1/(ℓ ℓ_e) gives 1/ℓ = ℓ_e q and 1/ℓ_e = ℓ q.
     for (int k = 0; k < S; ++k)
@@ -284,7 +280,8 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
 
   // Pass 3, per-segment and per-node factors.
   for (int k = 0; k < S; ++k) {  // tension pulls each end of a taut segment toward the other
-    const double pull = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]) * w.inv_ell[k];
+    const double P = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]);
+    const double pull = P > 0.0 ? P * w.inv_ell[k] : 0.0;  // P/ℓ; a zero-length segment is slack, not 0·∞
     for (int c = 0; c < 3; ++c) w.pull(c, k) = pull * w.d(c, k);
   }
   for (int i = 0; i < N; ++i) {
@@ -300,22 +297,23 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
       w.drag[i] = environment::drag_factor(w.speed[i], w.density[i], drag_coefficient_[i], drag_area_[i]);
   }
   if (env_.solar_pressure) {
-    // A lit segment's force −P_sun (1 + α_r) d ℓ|sin β| e_sun goes half to each end node (a
-    // shadowed one has projected = 0); a lit satellite adds its plate.
-    const double half = 0.5 * environment::solar_pressure_factor(env_.solar_pressure_constant,
-                                                                 env_.tether_reflectivity, env_.thermal.diameter);
-    w.sun.head(S) = half * w.projected;
-    w.sun[S] = 0.0;
-    w.sun.tail(S) += half * w.projected;
+    // A lit segment's force, on the area d ℓ|sin β| (0 in shadow), goes half to each end node;
+    // a lit satellite adds its plate.
+    for (int k = 0; k < S; ++k)
+      w.element_srp[k] = environment::solar_pressure_factor(env_.solar_pressure_constant, env_.tether_reflectivity,
+                                                            env_.thermal.diameter * w.projected[k]);
+    w.srp.head(S) = 0.5 * w.element_srp;
+    w.srp[S] = 0.0;
+    w.srp.tail(S) += 0.5 * w.element_srp;
     if (!environment::in_shadow(rM, sun, re))
-      w.sun[0] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
+      w.srp[0] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
                                                      env_.mother_sun_area);
     if (!environment::in_shadow(w.r.col(S), sun, re))
-      w.sun[S] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
+      w.srp[S] += environment::solar_pressure_factor(env_.solar_pressure_constant, env_.satellite_reflectivity,
                                                      env_.sub_sun_area);
   }
   if (env_.heating) {
-    Eigen::Map<Eigen::ArrayXd> rate(dxdt.data() + 6 * N, S);
+    Eigen::Map<Eigen::ArrayXd> rate(dxdt.data() + temperature_index(1), S);
     for (int k = 0; k < S; ++k) {
       const double phi_s = heat_.solar * w.projected[k];  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
       const double phi_e = environment::earth_ir_power(heat_.earth_ir, w.ell[k], w.view[k]);
@@ -329,20 +327,18 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   acc.leftCols(S) = w.pull;
   acc.col(S).setZero();
   acc.rightCols(S) -= w.pull;
-  double* a = acc.data();
-  for (int i = 0; i < N; ++i) {
-    const double* ri = r + 3 * i;
-    double* ai = a + 3 * i;
-    for (int c = 0; c < 3; ++c) ai[c] = w.radial[i] * ri[c] + w.axial[i] * k_axis[c] + inverse_mass_[i] * ai[c];
-  }
+  double* const a = acc.data();
+  const double* const v = w.wind.data();
+  for (int i = 0; i < N; ++i)  // (axial = 0 without J2)
+    for (int c = 0; c < 3; ++c)
+      a[3 * i + c] = w.radial[i] * r[3 * i + c] + w.axial[i] * k_axis[c] + inverse_mass_[i] * a[3 * i + c];
   if (env_.drag) {
-    const double* v = w.wind.data();
     for (int i = 0; i < N; ++i)
       for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.drag[i] * v[3 * i + c];
   }
   if (env_.solar_pressure) {
     for (int i = 0; i < N; ++i)
-      for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.sun[i] * sun[c];
+      for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.srp[i] * sun[c];
   }
   const Vec3 aM = acc.col(0);
   acc.rightCols(S).colwise() -= aM;

@@ -41,9 +41,14 @@ Amplitudes amplitudes(const Case& c) {
 }  // namespace
 
 namespace {
+// What a state exercises in reference_rhs, so that the test below can require every branch.
+struct Coverage {
+  int slack = 0, pushing = 0, dark_segments = 0, lit_segments = 0, satellites_differ = 0;
+};
+
 // The model's RHS written the plain way, one node or segment at a time with the scalar
 // kernels (as it was before the vectorised passes): the second method for the test below.
-State reference_rhs(const FullModel& m, const State& x) {
+State reference_rhs(const FullModel& m, const State& x, Coverage& seen) {
   namespace env = environment;
   const FullModel::Parameters& p = m.parameters();
   const FullModel::Environment& e = m.environment();
@@ -57,12 +62,17 @@ State reference_rhs(const FullModel& m, const State& x) {
   for (int j = 1; j < N; ++j) {
     const Vec3 d = rel(j) - rel(j - 1), dv = rel_v(j) - rel_v(j - 1);
     const double ell = d.norm(), natural = m.natural_length(x, j), strain = ell / natural - 1.0;
-    const double P = strain > 0.0 ? std::max(0.0, p.axial_stiffness * (strain + p.damping * d.dot(dv) / (ell * natural)))
-                                  : 0.0;
-    force[j - 1] += P / ell * d;
-    force[j] -= P / ell * d;
+    const double kelvin_voigt = p.axial_stiffness * (strain + p.damping * d.dot(dv) / (ell * natural));
+    const double P = strain > 0.0 ? std::max(0.0, kelvin_voigt) : 0.0;
+    seen.slack += strain <= 0.0;
+    seen.pushing += strain > 0.0 && kelvin_voigt < 0.0;
+    if (P > 0.0) {
+      force[j - 1] += P / ell * d;
+      force[j] -= P / ell * d;
+    }
     const Vec3 centre = rM + 0.5 * (rel(j - 1) + rel(j));
     const bool lit = !env::in_shadow(centre, e.sun_direction, p.earth_radius);
+    (lit ? seen.lit_segments : seen.dark_segments) += 1;
     const double projected = lit ? env::sunlit_projected_length(d, e.sun_direction) : 0.0;
     if (e.solar_pressure && lit) {
       const Vec3 f = env::solar_pressure_element(e.solar_pressure_constant, e.tether_reflectivity, e.thermal.diameter,
@@ -77,6 +87,8 @@ State reference_rhs(const FullModel& m, const State& x) {
                                      (e.thermal.heat_capacity * p.linear_density * m.natural_length(j));
     }
   }
+  seen.satellites_differ += env::in_shadow(rM, e.sun_direction, p.earth_radius) !=
+                            env::in_shadow(rM + rel(N - 1), e.sun_direction, p.earth_radius);
   Vec3 aM = Vec3::Zero();
   for (int i = 0; i < N; ++i) {
     const Vec3 r = rM + rel(i), v = vM + rel_v(i);
@@ -107,42 +119,77 @@ TEST_CASE("the vectorised RHS equals a plain node-by-node RHS for every combinat
   // Oracle: reference_rhs above, the same physics from the scalar kernels. The two differ only
   // in rounding (shared or reordered divisions, FMA): 1e-12 of each block's scale, plus 1e-14
   // m/s² for the relative accelerations, which both get as a_i − a_M from |g| ≈ 9 m/s² terms
-  // (a few ulps of 9 is 2e-15). A slack segment and sun angles that put nodes in the shadow
-  // exercise the branches; the 16 models alternate on one thread and differ in size, so they
-  // also share and resize the RHS's thread-local scratch.
-  for (int flags = 0; flags < 16; ++flags) {
-    Case c;
-    c.environment = {(flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0, (flags & 8) != 0};
-    c.model.nodes = 5 + flags % 3;  // also changes the scratch size between calls
-    c.orbit.sun_angle_deg = 90.0 + 45.0 * (flags % 4);
-    const FullModel m = FullModel::from_case(c);
-    State x = m.initial_state(0.3, 2e-3);
-    x.segment<3>(FullModel::position_index(2)) *= 0.98;  // segments 2-3 slack, the rest taut
-    if (c.environment.heating) x.tail(m.segment_count()).setLinSpaced(200.0, 320.0);
-    State dxdt(x.size());
-    m(x, dxdt, 0.0);
-    const State expected = reference_rhs(m, x);
-    const Eigen::Index n3 = 3 * m.node_count();
-    INFO("flags " << flags);
-    // Blocks: v_M, relative velocities, a_M, relative accelerations, temperature rates.
-    for (const auto& [start, size] : {std::pair{Eigen::Index{0}, Eigen::Index{3}}, std::pair{Eigen::Index{3}, n3 - 3},
-                                      std::pair{n3, Eigen::Index{3}}, std::pair{n3 + 3, n3 - 3},
-                                      std::pair{2 * n3, x.size() - 2 * n3}}) {
-      if (size == 0) continue;
-      const double scale = expected.segment(start, size).cwiseAbs().maxCoeff();
-      CHECK((dxdt.segment(start, size) - expected.segment(start, size)).cwiseAbs().maxCoeff() <= 1e-12 * scale + 1e-14);
+  // (a few ulps of 9 is 2e-15).
+  // The state is tilted out of the orbit plane and its velocities perturbed, with a slack, a
+  // zero-length and a fast-shortening taut segment (Kelvin-Voigt P < 0, clamped to 0), so that
+  // every branch and the third axis of the Sun's frame matter; the sun angles put the tether
+  // in sunlight, in shadow, and across the shadow's edge. For each size the 16 switch
+  // combinations run back to back on one thread, all on first, so that models with the same
+  // size but other switches reuse the RHS's thread-local scratch.
+  Coverage seen;
+  for (const int beads : {5, 7}) {
+    for (int flags = 15; flags >= 0; --flags) {
+      for (const double sun_angle : {90.0, 225.0, 341.5}) {
+        Case c;
+        c.environment = {(flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0, (flags & 8) != 0};
+        c.model.nodes = beads;
+        c.orbit.sun_angle_deg = sun_angle;
+        c.satellites.drag_coefficient = 2.6;  // unlike the tether's 2.2, so a swap shows
+        const FullModel m = FullModel::from_case(c);
+        State x = m.initial_state(0.3, 2e-3);
+        for (int i = 1; i < m.node_count(); ++i) {
+          x.segment<3>(FullModel::position_index(i)) += Vec3(0.0, 0.0, 40.0 * i);  // out of plane
+          x.segment<3>(m.velocity_index(i)) += Vec3(std::sin(i), std::cos(3.0 * i), std::sin(2.0 * i));
+        }
+        x.segment<3>(FullModel::position_index(2)) *= 0.98;  // segment 2 slack
+        x.segment<3>(FullModel::position_index(4)) = x.segment<3>(FullModel::position_index(3));  // segment 4: ℓ = 0
+        const int sub = m.node_count() - 1;  // the last segment, S's, shortening at 40 m/s
+        const Vec3 down = m.relative_position(x, sub) - m.relative_position(x, sub - 1);
+        x.segment<3>(m.velocity_index(sub)) -= 40.0 * down.normalized();
+        if (c.environment.heating) x.tail(m.segment_count()).setLinSpaced(200.0, 320.0);
+        State dxdt(x.size());
+        m(x, dxdt, 0.0);
+        const State expected = reference_rhs(m, x, seen);
+        const Eigen::Index n3 = 3 * m.node_count();
+        INFO("beads " << beads << ", flags " << flags << ", sun angle " << sun_angle);
+        REQUIRE(dxdt.allFinite());
+        // Blocks: v_M, relative velocities, a_M, relative accelerations, temperature rates.
+        for (const auto& [start, size] :
+             {std::pair{Eigen::Index{0}, Eigen::Index{3}}, std::pair{Eigen::Index{3}, n3 - 3},
+              std::pair{n3, Eigen::Index{3}}, std::pair{n3 + 3, n3 - 3}, std::pair{2 * n3, x.size() - 2 * n3}}) {
+          if (size == 0) continue;
+          const double scale = expected.segment(start, size).cwiseAbs().maxCoeff();
+          CHECK((dxdt.segment(start, size) - expected.segment(start, size)).cwiseAbs().maxCoeff() <=
+                1e-12 * scale + 1e-14);
+        }
+      }
     }
   }
+  INFO("slack " << seen.slack << ", pushing " << seen.pushing << ", dark " << seen.dark_segments << ", lit "
+                << seen.lit_segments << ", satellites differ " << seen.satellites_differ);
+  CHECK(seen.slack > 0);
+  CHECK(seen.pushing > 0);
+  CHECK(seen.dark_segments > 0);
+  CHECK(seen.lit_segments > 0);
+  CHECK(seen.satellites_differ > 0);
 }
 
-TEST_CASE("combined gravity kernel equals point mass plus J2", "[environment][gravity]") {
+TEST_CASE("gravity coefficients equal point mass plus J2", "[environment][gravity]") {
   const Vec3 k(0.0, std::sin(0.26), std::cos(0.26));
   for (const Vec3& r : {Vec3(6.7e6, 1e5, -3e5), Vec3(-2e6, 4e6, 5e6), Vec3(0, 0, 7e6)}) {
-    const Vec3 both = environment::gravity_acceleration(r, 1.0 / r.norm(), constants::mu_earth,
-                                                        constants::earth_radius, constants::j2, k, true);
-    const Vec3 sum = environment::point_mass_acceleration(r, constants::mu_earth) +
-                     environment::j2_acceleration(r, constants::mu_earth, constants::earth_radius, constants::j2, k);
-    CHECK((both - sum).norm() < 1e-15 * sum.norm() * 4);  // a few ulps: the same formula, reassociated
+    const double inv_r = 1.0 / r.norm();
+    const environment::GravityCoefficients with =
+        environment::gravity_coefficients(inv_r, r.dot(k), constants::mu_earth, constants::earth_radius, constants::j2,
+                                          true);
+    const environment::GravityCoefficients without =
+        environment::gravity_coefficients(inv_r, r.dot(k), constants::mu_earth, constants::earth_radius, constants::j2,
+                                          false);
+    const Vec3 point = environment::point_mass_acceleration(r, constants::mu_earth);
+    const Vec3 sum = point + environment::j2_acceleration(r, constants::mu_earth, constants::earth_radius,
+                                                          constants::j2, k);
+    CHECK((with.radial * r + with.axial * k - sum).norm() < 1e-15 * sum.norm() * 4);  // a few ulps: reassociated
+    CHECK((without.radial * r - point).norm() < 1e-15 * point.norm() * 4);
+    CHECK(without.axial == 0.0);
   }
 }
 

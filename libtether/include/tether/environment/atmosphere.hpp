@@ -71,15 +71,12 @@ inline Vec3 co_rotating_wind_velocity(const Vec3& r, const Vec3& v, double omega
 
 // Drag force -½ C_D ρ S |v_r| v_r [N]; quadratic in v_rel, opposite to it. drag_factor is
 // its scalar part, -½ C_D ρ S |v_r| [kg/s], from the caller's |v_r| [m/s]: the model computes
-// every node's factor in one vectorised pass. The second form takes |v_r| too.
+// every node's factor in one vectorised pass.
 inline double drag_factor(double speed, double rho, double cd, double area) noexcept {
   return -0.5 * cd * rho * area * speed;
 }
-inline Vec3 drag_force(const Vec3& v_rel, double speed, double rho, double cd, double area) noexcept {
-  return drag_factor(speed, rho, cd, area) * v_rel;
-}
 inline Vec3 drag_force(const Vec3& v_rel, double rho, double cd, double area) noexcept {
-  return drag_force(v_rel, v_rel.norm(), rho, cd, area);
+  return drag_factor(v_rel.norm(), rho, cd, area) * v_rel;
 }
 
 }  // namespace tether::environment

@@ -12,8 +12,8 @@
 //   k     -         unit vector of Earth's spin axis; (0, sin δ, cos δ) in O-XYZ (physics.md §2)
 //   g     m/s²      acceleration;  V  m²/s² (J/kg): potential per unit mass
 //
-// The point-mass and J2 parts are separate kernels so a model can switch J2 off at no cost,
-// and the potentials are here so that a model can ship its energy invariant
+// The point-mass and J2 parts are separate kernels (and gravity_coefficients, the model's
+// form, takes a switch) so a model can switch J2 off at no cost, and the potentials are here so that a model can ship its energy invariant
 // (E = v²/2 + V_pm + V_J2 per unit mass, conserved while gravity is the only force).
 // k is an argument, not fixed to Z, because the orbit plane, not the equator, is XY.
 // Source: standard zonal-harmonic expansion (e.g. Vallado, Fundamentals of Astrodynamics and Applications);
@@ -62,14 +62,6 @@ inline GravityCoefficients gravity_coefficients(double inv_r, double z, double m
   if (!with_j2) return {-mu_inv_r3, 0.0};
   const double f = -1.5 * j2 * re * re * mu_inv_r3 * inv_r2;
   return {-mu_inv_r3 + f * (1.0 - 5.0 * z * z * inv_r2), 2.0 * f * z};
-}
-
-// Point-mass plus, when with_j2, J2 acceleration [m/s²], as the two kernels above but from
-// the caller's 1/|r| [1/m], through gravity_coefficients.
-inline Vec3 gravity_acceleration(const Vec3& r, double inv_r, double mu, double re, double j2,
-                                 const Vec3& k, bool with_j2) noexcept {
-  const GravityCoefficients c = gravity_coefficients(inv_r, r.dot(k), mu, re, j2, with_j2);
-  return c.radial * r + c.axial * k;
 }
 
 // J2 part of the potential per unit mass: +(μ/r) J2 (R_E/r)² P2(sin φ)  [m²/s²].

@@ -24,8 +24,8 @@
 // Why these forms: the solar input uses the segment's projected width d ℓ |sin β| (the same
 // projection as solar pressure); Earth IR and emission see the whole lateral surface π d ℓ.
 // Conduction between segments (~1e-5 W) is neglected, as in the paper. The solar kernel is
-// unmasked: the model multiplies by its shadow test (solar.hpp: in_shadow at r_c), the same
-// mask it applies to solar pressure.
+// unmasked: the model multiplies by its shadow test at r_c (solar.hpp: in_cylindrical_shadow),
+// the same mask it applies to solar pressure.
 // Source: physics.md §4, §5 (defaults); Yu, Jin & Wen (2016), §2.
 #include <Eigen/Core>
 

@@ -16,7 +16,7 @@
 //   F_s    N       force
 //
 // The force kernels do not test for shadow: the model applies the mask once per node
-// (in_shadow at the node, or at the segment centre) so the same mask also gates solar heating.
+// (at the node, or at the segment centre) so the same mask also gates solar heating.
 // A cylinder, not a cone, is used because it is the paper's model and the penumbra lasts only
 // about 8 s per crossing of a 5500 s orbit at 350 km. The element form uses |ℓ_vec × e_sun|
 // so that no division by ℓ is needed and a zero-length segment gives zero force.
@@ -30,10 +30,16 @@
 
 namespace tether::environment {
 
-// Cylindrical shadow test; true when r is in Earth's shadow.
+// Cylindrical shadow test; true when r is in Earth's shadow. The first form takes r's
+// components in the Sun's frame, along = r·e_sun [m] and across2 = |r − along e_sun|² [m²]
+// (the model computes them for all segment centres in one vectorised loop); it evaluates
+// both comparisons, so that a loop of it compiles to selects.
+inline bool in_cylindrical_shadow(double along, double across2, double re) noexcept {
+  return (along < 0.0) & (across2 < re * re);
+}
 inline bool in_shadow(const Vec3& r, const Vec3& e_sun, double re) noexcept {
   const double along = r.dot(e_sun);
-  return along < 0.0 && (r - along * e_sun).squaredNorm() < re * re;
+  return in_cylindrical_shadow(along, (r - along * e_sun).squaredNorm(), re);
 }
 
 // Continuous switching function for eclipse events [m]: negative exactly where in_shadow is
@@ -46,13 +52,9 @@ inline double shadow_function(const Vec3& r, const Vec3& e_sun, double re) noexc
   return (r - along * e_sun).norm() - re;
 }
 
-// ℓ |sin β| = |segment × e_sun| [m]: the segment's length projected across the sunlight;
-// and its square [m²], for callers that take the square roots of many at once.
-inline double sunlit_projected_length_squared(const Vec3& segment, const Vec3& e_sun) noexcept {
-  return segment.cross(e_sun).squaredNorm();
-}
+// ℓ |sin β| = |segment × e_sun| [m]: the segment's length projected across the sunlight.
 inline double sunlit_projected_length(const Vec3& segment, const Vec3& e_sun) noexcept {
-  return std::sqrt(sunlit_projected_length_squared(segment, e_sun));
+  return segment.cross(e_sun).norm();
 }
 
 // |sin β| [-], β = angle between the segment and e_sun; 0 for a zero-length segment.
@@ -62,7 +64,7 @@ inline double abs_sin_beta(const Vec3& segment, const Vec3& e_sun) noexcept {
 }
 
 // SRP force on a Sun-facing plate of area S [N] (unmasked), and its component along e_sun,
-// -P_sun (1 + α_r) S [N], for callers that sum the areas first.
+// -P_sun (1 + α_r) S [N], for callers that sum the forces per node first.
 inline double solar_pressure_factor(double p_sun, double alpha_r, double area) noexcept {
   return -p_sun * (1.0 + alpha_r) * area;
 }

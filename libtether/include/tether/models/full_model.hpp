@@ -17,12 +17,13 @@
 // Orbital frame o-xyz at M: y = r̂_M, z = ĥ_M, x = y × z; pitch θ = atan2(ρ_x, −ρ_y).
 //
 // Space environment (physics.md §4), each switched on in Environment and applied as
-// loops over nodes or segments inside the RHS (a switched-off term costs one branch):
+// loops over nodes or segments inside the RHS (a switched-off term is skipped):
 //   J2 gravity on every node; drag on M, S (satellite areas) and beads (S = d l_e);
 //   solar pressure on lit satellites and on lit segments (split half to each end node);
 //   heating: segment temperature states and thermal expansion of the natural lengths.
-// The RHS first gathers every node's and segment's squared norms, then takes all the square
-// roots and divisions in vectorised passes, then assembles the forces (full_model.cpp).
+// The RHS runs in vectorised passes over nodes and segments (full_model.cpp): squared norms;
+// square roots and divisions; scalar factors per node (gravity, drag, solar pressure) and per
+// segment (P/ℓ, heat flows); then one assembly of the accelerations.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -53,13 +54,13 @@ class FullModel {
   struct Environment {
     bool j2 = false, drag = false, solar_pressure = false, heating = false;
     double j2_coefficient;           // J2 [-]
-    Vec3 spin_axis;                  // k, unit [-]
+    Vec3 spin_axis = Vec3::UnitZ();  // k, unit [-]
     double earth_rotation;           // ω_E [rad/s] (0: non-rotating atmosphere)
     environment::AtmosphereModel atmosphere;
     double satellite_drag_coefficient, tether_drag_coefficient;  // C_D [-]
     double mother_area, sub_area;    // frontal (drag) areas S_M, S_S [m^2]
     double mother_sun_area, sub_sun_area;  // sun-facing (solar pressure) areas [m^2]
-    Vec3 sun_direction;              // e_sun, unit, from Earth toward the Sun [-]
+    Vec3 sun_direction = Vec3::UnitX();  // e_sun, unit, from Earth toward the Sun [-]
     double solar_pressure_constant;  // P_sun [N/m^2]
     double satellite_reflectivity, tether_reflectivity;  // α_r [-]
     environment::ThermalParameters thermal;  // includes the diameter d used by drag and SRP
@@ -135,13 +136,13 @@ class FullModel {
   Environment env_;
   environment::DensityProfile density_;
   environment::HeatingCoefficients heat_;
-  std::vector<double> mass_;            // per node [kg]
-  Eigen::ArrayXd inverse_mass_;            // per node [1/kg]
-  Eigen::ArrayXd natural_length_;          // per segment, at T_st [m]
-  Eigen::ArrayXd inverse_natural_length_;  // per segment [1/m]
+  std::vector<double> mass_;                     // per node [kg]
+  Eigen::ArrayXd inverse_mass_;                  // per node [1/kg]
+  Eigen::ArrayXd natural_length_;                // per segment, at T_st [m]
+  Eigen::ArrayXd inverse_natural_length_;        // per segment [1/m]
   Eigen::ArrayXd drag_area_, drag_coefficient_;  // per node: S [m^2], C_D [-]
-  Eigen::ArrayXd inverse_heat_capacity_;   // per segment, 1/(c_t m_j) [K/J]
-  std::vector<double> eq_depth_;        // per node, depth below M at the relative equilibrium [m]
+  Eigen::ArrayXd inverse_heat_capacity_;         // per segment, 1/(c_t m_j) [K/J]
+  std::vector<double> eq_depth_;                 // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
