@@ -13,8 +13,10 @@ target_link_libraries(tether_core PUBLIC Eigen3::Eigen Boost::headers)
 configure_file(include/tether/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tether/version.hpp @ONLY)
 target_include_directories(tether_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # The RHS kernels call sqrt/pow on every node; without errno semantics GCC may inline and
-# share them. Without trapping semantics it may turn the RHS's shadow and slack tests into
-# selects, and so vectorise those loops; the library never reads FP flags or unmasks traps,
-# but its RHS may now raise flags spuriously, so this one stays PRIVATE (the headers compute
-# the same values either way). No other math flag is relaxed: IEEE results are unchanged.
-target_compile_options(tether_core PUBLIC -fno-math-errno PRIVATE -fno-trapping-math)
+# share them. Without trapping semantics it may turn the full-model RHS's shadow test into a
+# select, and so vectorise that loop; the library never reads FP flags or unmasks traps, but
+# that RHS may now raise flags spuriously, so the flag is confined to its source file (the
+# headers compute the same values either way). No other math flag is relaxed: IEEE results
+# are unchanged.
+target_compile_options(tether_core PUBLIC -fno-math-errno)
+set_source_files_properties(src/full_model.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

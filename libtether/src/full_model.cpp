@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "tether/constants.hpp"
 #include "tether/environment/gravity.hpp"
@@ -56,6 +58,11 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
     throw std::invalid_argument("FullModel: masses and linear density must be positive");
   if (!(p.length > 0 && p.axial_stiffness > 0 && p.damping >= 0))
     throw std::invalid_argument("FullModel: length and EA must be positive, damping non-negative");
+  // The Sun's frame and the wind assume unit vectors (from_case builds them so).
+  for (const auto& [name, v] : {std::pair{"spin_axis", env.spin_axis}, std::pair{"sun_direction", env.sun_direction}})
+    if (!(std::abs(v.norm() - 1.0) < 1e-12))
+      throw std::invalid_argument(std::string("FullModel: Environment::") + name + " must be a unit vector, its norm is " +
+                                  std::to_string(v.norm()));
   const int n = p.beads, N = n + 2;
   const double le = p.length / n;
   mass_.assign(N, p.linear_density * le);
@@ -153,10 +160,11 @@ State FullModel::initial_state(double pitch0, double pitch_rate0) const {
 
 // P = EA [(η − 1) + α_d ℓ̇/ℓ_e] with ℓ̇ = (d · ḋ)/ℓ; zero when slack or when it would push.
 // Takes 1/ℓ and 1/ℓ_e: the RHS needs 1/ℓ for the force direction anyway, and divisions are
-// the costliest operations of the segment loop.
+// the costliest operations of the segment loop. A zero-length segment is slack: its strain is
+// −1, or NaN when the RHS derives 1/ℓ_e as ℓ/(ℓ ℓ_e) = 0·∞, hence the negated test.
 double FullModel::segment_tension(double ell, double inv_ell, double d_dot_dv, double inv_natural) const {
   const double strain = ell * inv_natural - 1.0;
-  if (strain <= 0.0) return 0.0;
+  if (!(strain > 0.0)) return 0.0;
   const double P = p_.axial_stiffness * (strain + p_.damping * d_dot_dv * inv_ell * inv_natural);
   return P > 0.0 ? P : 0.0;
 }
@@ -196,9 +204,9 @@ struct RhsScratch {
 };
 }  // namespace
 
-// Loops over 3-vectors read the flat arrays through raw pointers, so that the compiler
+// Most loops over 3-vectors read the flat arrays through raw pointers, so that the compiler
 // vectorises them across nodes (stride-3 loads); -fno-trapping-math lets it turn the shadow
-// and slack tests into selects.
+// test into a select.
 void FullModel::operator()(const State& x, State& dxdt, double) const {
   const int N = node_count(), S = N - 1;
   const Positions pos(x.data(), 3, N);
@@ -281,7 +289,7 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   // Pass 3, per-segment and per-node factors.
   for (int k = 0; k < S; ++k) {  // tension pulls each end of a taut segment toward the other
     const double P = segment_tension(w.ell[k], w.inv_ell[k], w.d_dot_dv[k], inv_natural[k]);
-    const double pull = P > 0.0 ? P * w.inv_ell[k] : 0.0;  // P/ℓ; a zero-length segment is slack, not 0·∞
+    const double pull = P > 0.0 ? P * w.inv_ell[k] : 0.0;  // P/ℓ; 0, not 0·∞, for a zero-length segment
     for (int c = 0; c < 3; ++c) w.pull(c, k) = pull * w.d(c, k);
   }
   for (int i = 0; i < N; ++i) {
@@ -328,11 +336,11 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   acc.col(S).setZero();
   acc.rightCols(S) -= w.pull;
   double* const a = acc.data();
-  const double* const v = w.wind.data();
   for (int i = 0; i < N; ++i)  // (axial = 0 without J2)
     for (int c = 0; c < 3; ++c)
       a[3 * i + c] = w.radial[i] * r[3 * i + c] + w.axial[i] * k_axis[c] + inverse_mass_[i] * a[3 * i + c];
   if (env_.drag) {
+    const double* const v = w.wind.data();
     for (int i = 0; i < N; ++i)
       for (int c = 0; c < 3; ++c) a[3 * i + c] += inverse_mass_[i] * w.drag[i] * v[3 * i + c];
   }

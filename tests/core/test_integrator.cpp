@@ -182,3 +182,63 @@ TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is
   CHECK(pi.rejected < 0.85 * reference.rejected);
   CHECK(pi.calls < 0.95 * reference.calls);
 }
+
+namespace {
+// The e = 0.3 Kepler orbit of Kepler2D from perigee.
+State kepler_start() {
+  const auto start = KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0).state(0.0);
+  State s(4);
+  s << start.position.x(), start.position.y(), start.velocity.x(), start.velocity.y();
+  return s;
+}
+}  // namespace
+
+TEST_CASE("a restarted DenseIntegrator steps exactly as a new one", "[integrator]") {
+  // Oracle: a fresh integrator from the same state. initialize must also reset the step
+  // controller's memory (its last error and rejection), which 50 earlier steps have set.
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-8;
+  DenseIntegrator<Kepler2D> restarted(Kepler2D{}, s), fresh(Kepler2D{}, s);
+  restarted.initialize(kepler_start(), 0.0);
+  for (int k = 0; k < 50; ++k) restarted.step();
+  restarted.initialize(kepler_start(), 0.0);
+  fresh.initialize(kepler_start(), 0.0);
+  for (int k = 0; k < 30; ++k) {
+    restarted.step();
+    fresh.step();
+    REQUIRE(restarted.current_time() == fresh.current_time());
+    REQUIRE(restarted.current_state() == fresh.current_state());
+  }
+}
+
+TEST_CASE("RKF78 output times cost half a step each, as cuts at random points of a step should",
+          "[integrator]") {
+  // Landing on an output time cuts one step short; its small error must not shrink the steps
+  // after it. Oracle: the same run with a single output at the end. An output time at a
+  // uniformly random point of a step wastes half a step on average (13 RHS calls a step),
+  // plus 2% for the slightly different step sequence. Measured: 0.48 steps per output (11 128
+  // against 9 971 calls), and 0.88 when the cut step's error was fed to the controller.
+  struct Counted {
+    long* calls;
+    Eigen::Index dimension() const { return 4; }
+    void operator()(const State& x, State& dx, double t) const {
+      ++*calls;
+      Kepler2D{}(x, dx, t);
+    }
+  };
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-10;
+  s.stepper = StepperKind::rkf78;
+  const double span = 20.0 * KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0).period();
+  const auto calls_with_outputs = [&](double interval) {
+    long calls = 0;
+    integrate_observed(Counted{&calls}, kepler_start(), 0.0, span, interval, s, [](double, const State&) { return true; });
+    return calls;
+  };
+  const long single = calls_with_outputs(span);
+  const double interval = span / 186.3;  // about 4 steps per interval, never commensurate with them
+  const long outputs = static_cast<long>(span / interval);
+  const long many = calls_with_outputs(interval);
+  INFO("RHS calls: " << single << " with one output, " << many << " with " << outputs << " outputs");
+  CHECK(many <= 1.02 * single + 0.5 * 13 * outputs);
+}

@@ -41,9 +41,12 @@ Amplitudes amplitudes(const Case& c) {
 }  // namespace
 
 namespace {
-// What a state exercises in reference_rhs, so that the test below can require every branch.
+// What the calls of reference_rhs exercised, counted only where the model's switches use it,
+// so that the test below can require every branch of the model.
 struct Coverage {
-  int slack = 0, pushing = 0, dark_segments = 0, lit_segments = 0, satellites_differ = 0;
+  int slack = 0, zero_length = 0, pushing = 0;
+  int partly_shadowed = 0;    // calls with sunlight used and both lit and dark segments
+  int satellites_differ = 0;  // calls with solar pressure and one satellite in shadow
 };
 
 // The model's RHS written the plain way, one node or segment at a time with the scalar
@@ -59,12 +62,14 @@ State reference_rhs(const FullModel& m, const State& x, Coverage& seen) {
   const Vec3 rM = m.mother_position(x), vM = m.mother_velocity(x);
   const auto rel = [&](int i) { return i ? m.relative_position(x, i) : Vec3::Zero(); };
   const auto rel_v = [&](int i) { return i ? m.relative_velocity(x, i) : Vec3::Zero(); };
+  int lit_segments = 0, dark_segments = 0;
   for (int j = 1; j < N; ++j) {
     const Vec3 d = rel(j) - rel(j - 1), dv = rel_v(j) - rel_v(j - 1);
     const double ell = d.norm(), natural = m.natural_length(x, j), strain = ell / natural - 1.0;
     const double kelvin_voigt = p.axial_stiffness * (strain + p.damping * d.dot(dv) / (ell * natural));
     const double P = strain > 0.0 ? std::max(0.0, kelvin_voigt) : 0.0;
     seen.slack += strain <= 0.0;
+    seen.zero_length += ell == 0.0;
     seen.pushing += strain > 0.0 && kelvin_voigt < 0.0;
     if (P > 0.0) {
       force[j - 1] += P / ell * d;
@@ -72,7 +77,7 @@ State reference_rhs(const FullModel& m, const State& x, Coverage& seen) {
     }
     const Vec3 centre = rM + 0.5 * (rel(j - 1) + rel(j));
     const bool lit = !env::in_shadow(centre, e.sun_direction, p.earth_radius);
-    (lit ? seen.lit_segments : seen.dark_segments) += 1;
+    (lit ? lit_segments : dark_segments) += 1;
     const double projected = lit ? env::sunlit_projected_length(d, e.sun_direction) : 0.0;
     if (e.solar_pressure && lit) {
       const Vec3 f = env::solar_pressure_element(e.solar_pressure_constant, e.tether_reflectivity, e.thermal.diameter,
@@ -87,8 +92,9 @@ State reference_rhs(const FullModel& m, const State& x, Coverage& seen) {
                                      (e.thermal.heat_capacity * p.linear_density * m.natural_length(j));
     }
   }
-  seen.satellites_differ += env::in_shadow(rM, e.sun_direction, p.earth_radius) !=
-                            env::in_shadow(rM + rel(N - 1), e.sun_direction, p.earth_radius);
+  seen.partly_shadowed += (e.solar_pressure || e.heating) && lit_segments > 0 && dark_segments > 0;
+  seen.satellites_differ += e.solar_pressure && env::in_shadow(rM, e.sun_direction, p.earth_radius) !=
+                                                    env::in_shadow(rM + rel(N - 1), e.sun_direction, p.earth_radius);
   Vec3 aM = Vec3::Zero();
   for (int i = 0; i < N; ++i) {
     const Vec3 r = rM + rel(i), v = vM + rel_v(i);
@@ -120,57 +126,71 @@ TEST_CASE("the vectorised RHS equals a plain node-by-node RHS for every combinat
   // in rounding (shared or reordered divisions, FMA): 1e-12 of each block's scale, plus 1e-14
   // m/s² for the relative accelerations, which both get as a_i − a_M from |g| ≈ 9 m/s² terms
   // (a few ulps of 9 is 2e-15).
-  // The state is tilted out of the orbit plane and its velocities perturbed, with a slack, a
-  // zero-length and a fast-shortening taut segment (Kelvin-Voigt P < 0, clamped to 0), so that
-  // every branch and the third axis of the Sun's frame matter; the sun angles put the tether
-  // in sunlight, in shadow, and across the shadow's edge. For each size the 16 switch
-  // combinations run back to back on one thread, all on first, so that models with the same
-  // size but other switches reuse the RHS's thread-local scratch.
+  // The state is tilted out of the orbit plane and its velocities perturbed, with a slack and
+  // a fast-shortening taut segment (Kelvin-Voigt P < 0, clamped to 0), and the same state
+  // with a zero-length segment, so that every branch matters. The largest relative
+  // acceleration of the first state is a few m/s² (a 3 m stretch), so its tolerance is a few
+  // 1e-12 m/s², below 1e-5 of the solar pressure on a bead. The Sun puts the tether in
+  // sunlight, in shadow and across the shadow's edge, and once lies out of the orbit plane,
+  // so that all three axes of the model's Sun frame matter. The 16 switch combinations run
+  // back to back per size, all on first, and the pitch differs between calls, so models of one
+  // size but other switches reuse the RHS's thread-local scratch on new geometry; the sizes
+  // 5, 7, 5 grow and shrink it.
+  const auto in_plane = [](double degrees) {
+    const double g = degrees * constants::pi / 180.0;
+    return Vec3(std::cos(g), std::sin(g), 0.0);
+  };
+  const Vec3 suns[] = {in_plane(90.0), in_plane(225.0), in_plane(341.5), Vec3(0.6, -0.2, 0.3).normalized()};
   Coverage seen;
-  for (const int beads : {5, 7}) {
+  const auto check = [&](const FullModel& m, const State& x) {
+    State dxdt(x.size());
+    m(x, dxdt, 0.0);
+    const State expected = reference_rhs(m, x, seen);
+    REQUIRE(dxdt.allFinite());
+    const Eigen::Index n3 = 3 * m.node_count();
+    // Blocks: v_M, relative velocities, a_M, relative accelerations, temperature rates.
+    for (const auto& [start, size] :
+         {std::pair{Eigen::Index{0}, Eigen::Index{3}}, std::pair{Eigen::Index{3}, n3 - 3},
+          std::pair{n3, Eigen::Index{3}}, std::pair{n3 + 3, n3 - 3}, std::pair{2 * n3, x.size() - 2 * n3}}) {
+      if (size == 0) continue;
+      const double scale = expected.segment(start, size).cwiseAbs().maxCoeff();
+      CHECK((dxdt.segment(start, size) - expected.segment(start, size)).cwiseAbs().maxCoeff() <= 1e-12 * scale + 1e-14);
+    }
+  };
+  for (const int beads : {5, 7, 5}) {
     for (int flags = 15; flags >= 0; --flags) {
-      for (const double sun_angle : {90.0, 225.0, 341.5}) {
+      for (const Vec3& sun : suns) {
         Case c;
         c.environment = {(flags & 1) != 0, (flags & 2) != 0, (flags & 4) != 0, (flags & 8) != 0};
         c.model.nodes = beads;
-        c.orbit.sun_angle_deg = sun_angle;
         c.satellites.drag_coefficient = 2.6;  // unlike the tether's 2.2, so a swap shows
-        const FullModel m = FullModel::from_case(c);
-        State x = m.initial_state(0.3, 2e-3);
+        FullModel::Environment env = FullModel::Environment::from_case(c);
+        env.sun_direction = sun;
+        const FullModel m(FullModel::from_case(c).parameters(), env);
+        State x = m.initial_state(0.3 + 0.01 * flags, 2e-3);
         for (int i = 1; i < m.node_count(); ++i) {
           x.segment<3>(FullModel::position_index(i)) += Vec3(0.0, 0.0, 40.0 * i);  // out of plane
           x.segment<3>(m.velocity_index(i)) += Vec3(std::sin(i), std::cos(3.0 * i), std::sin(2.0 * i));
         }
-        x.segment<3>(FullModel::position_index(2)) *= 0.98;  // segment 2 slack
-        x.segment<3>(FullModel::position_index(4)) = x.segment<3>(FullModel::position_index(3));  // segment 4: ℓ = 0
-        const int sub = m.node_count() - 1;  // the last segment, S's, shortening at 40 m/s
+        x.segment<3>(FullModel::position_index(2)) *= 0.999;  // segment 2 slack, segment 3 stretched 3 m
+        const int sub = m.node_count() - 1;                    // the last segment, S's, shortening at 40 m/s
         const Vec3 down = m.relative_position(x, sub) - m.relative_position(x, sub - 1);
         x.segment<3>(m.velocity_index(sub)) -= 40.0 * down.normalized();
         if (c.environment.heating) x.tail(m.segment_count()).setLinSpaced(200.0, 320.0);
-        State dxdt(x.size());
-        m(x, dxdt, 0.0);
-        const State expected = reference_rhs(m, x, seen);
-        const Eigen::Index n3 = 3 * m.node_count();
-        INFO("beads " << beads << ", flags " << flags << ", sun angle " << sun_angle);
-        REQUIRE(dxdt.allFinite());
-        // Blocks: v_M, relative velocities, a_M, relative accelerations, temperature rates.
-        for (const auto& [start, size] :
-             {std::pair{Eigen::Index{0}, Eigen::Index{3}}, std::pair{Eigen::Index{3}, n3 - 3},
-              std::pair{n3, Eigen::Index{3}}, std::pair{n3 + 3, n3 - 3}, std::pair{2 * n3, x.size() - 2 * n3}}) {
-          if (size == 0) continue;
-          const double scale = expected.segment(start, size).cwiseAbs().maxCoeff();
-          CHECK((dxdt.segment(start, size) - expected.segment(start, size)).cwiseAbs().maxCoeff() <=
-                1e-12 * scale + 1e-14);
-        }
+        INFO("beads " << beads << ", flags " << flags << ", e_sun " << sun.transpose());
+        check(m, x);
+        State collapsed = x;  // segment 4 of zero length
+        collapsed.segment<3>(FullModel::position_index(4)) = x.segment<3>(FullModel::position_index(3));
+        check(m, collapsed);
       }
     }
   }
-  INFO("slack " << seen.slack << ", pushing " << seen.pushing << ", dark " << seen.dark_segments << ", lit "
-                << seen.lit_segments << ", satellites differ " << seen.satellites_differ);
+  INFO("slack " << seen.slack << ", zero length " << seen.zero_length << ", pushing " << seen.pushing
+                << ", partly shadowed " << seen.partly_shadowed << ", satellites differ " << seen.satellites_differ);
   CHECK(seen.slack > 0);
+  CHECK(seen.zero_length > 0);
   CHECK(seen.pushing > 0);
-  CHECK(seen.dark_segments > 0);
-  CHECK(seen.lit_segments > 0);
+  CHECK(seen.partly_shadowed > 0);
   CHECK(seen.satellites_differ > 0);
 }
 

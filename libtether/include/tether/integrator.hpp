@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -130,11 +131,14 @@ template <System S>
 class DenseIntegrator {
  public:
   DenseIntegrator(const S& system, const IntegratorSettings& settings)
-      : system_(system),
-        stepper_(make_controlled<Dopri5>(settings)),
-        initial_step_(settings.initial_step) {}
+      : system_(system), settings_(settings), stepper_(make_controlled<Dopri5>(settings)) {}
 
-  void initialize(const State& x, double t) { stepper_.initialize(x, t, initial_step_); }
+  // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
+  // new integrator would, whatever the step-size memory of the run before.
+  void initialize(const State& x, double t) {
+    stepper_ = Dense(make_controlled<Dopri5>(settings_));
+    stepper_.initialize(x, t, settings_.initial_step);
+  }
 
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
@@ -163,9 +167,10 @@ class DenseIntegrator {
   const S& system() const { return system_; }
 
  private:
+  using Dense = odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag>;
   S system_;
-  odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag> stepper_;
-  double initial_step_;
+  IntegratorSettings settings_;
+  Dense stepper_;
 };
 
 // Integrates from (x0, t0) to t_end and calls observe(t, x) at t0, t0 + dt, ... <= t_end.
@@ -187,7 +192,11 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
     return x;
   }
-  Controlled<Rkf78> controlled = make_controlled<Rkf78>(settings);
+  // The controller is held by reference so that a step cut short to land on an output time
+  // can be kept out of its memory: that step's small error says nothing of the next one's.
+  PiStepAdjuster adjuster(max_step_or_inf(settings));
+  odeint::controlled_runge_kutta<Rkf78, ErrorChecker, std::reference_wrapper<PiStepAdjuster>> controlled(
+      ErrorChecker(settings.atol, settings.rtol), std::ref(adjuster));
   double t = t0;
   if (!observe(t, static_cast<const State&>(x))) return x;
   double h = settings.initial_step;  // carried across output intervals: the controller's last step
@@ -198,12 +207,14 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
       while (t < t_next) {
         double trial = std::min(h, t_next - t);
         const bool last = trial == t_next - t;
+        const PiStepAdjuster memory = adjuster;
         if (controlled.try_step(std::cref(system), x, t, trial) == odeint::fail) {
           if (++rejected > 500) throw IntegrationError(t, "step size control failed (500 rejected steps)");
           h = trial;
           continue;
         }
         rejected = 0;
+        if (last && trial < h) adjuster = memory;  // a cut step: forget its error
         if (!last) h = trial;  // keep the proposed step unless it was cut to land on t_next
         if (last) t = t_next;  // land exactly, without round-off in t
       }

@@ -13,8 +13,9 @@
 //   g     m/s²      acceleration;  V  m²/s² (J/kg): potential per unit mass
 //
 // The point-mass and J2 parts are separate kernels (and gravity_coefficients, the model's
-// form, takes a switch) so a model can switch J2 off at no cost, and the potentials are here so that a model can ship its energy invariant
-// (E = v²/2 + V_pm + V_J2 per unit mass, conserved while gravity is the only force).
+// form, takes a switch) so a model can switch J2 off at no cost, and the potentials are here
+// so that a model can ship its energy invariant (E = v²/2 + V_pm + V_J2 per unit mass,
+// conserved while gravity is the only force).
 // k is an argument, not fixed to Z, because the orbit plane, not the equator, is XY.
 // Source: standard zonal-harmonic expansion (e.g. Vallado, Fundamentals of Astrodynamics and Applications);
 // paper: Yu, Jin & Wen (2016), §2.

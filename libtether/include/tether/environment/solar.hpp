@@ -15,8 +15,8 @@
 //   β      rad     angle between the segment and e_sun
 //   F_s    N       force
 //
-// The force kernels do not test for shadow: the model applies the mask once per node
-// (at the node, or at the segment centre) so the same mask also gates solar heating.
+// The force kernels do not test for shadow: the model applies the mask once per node or
+// segment (at the node, or at the segment centre) so the same mask also gates solar heating.
 // A cylinder, not a cone, is used because it is the paper's model and the penumbra lasts only
 // about 8 s per crossing of a 5500 s orbit at 350 km. The element form uses |ℓ_vec × e_sun|
 // so that no division by ℓ is needed and a zero-length segment gives zero force.
@@ -63,8 +63,8 @@ inline double abs_sin_beta(const Vec3& segment, const Vec3& e_sun) noexcept {
   return length > 0.0 ? sunlit_projected_length(segment, e_sun) / length : 0.0;
 }
 
-// SRP force on a Sun-facing plate of area S [N] (unmasked), and its component along e_sun,
-// -P_sun (1 + α_r) S [N], for callers that sum the forces per node first.
+// Component along e_sun of the SRP force on a Sun-facing plate of area S, -P_sun (1 + α_r) S
+// [N], for callers that sum the forces per node first; and the force itself [N] (unmasked).
 inline double solar_pressure_factor(double p_sun, double alpha_r, double area) noexcept {
   return -p_sun * (1.0 + alpha_r) * area;
 }

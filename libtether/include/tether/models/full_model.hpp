@@ -51,20 +51,22 @@ class FullModel {
     KeplerOrbit orbit;       // M's initial osculating orbit (perigee at t = 0)
   };
 
+  // Every value is read by the constructor or the RHS whatever the switches, so each has a
+  // default (zero for the environment's strengths); from_case fills them from a case.
   struct Environment {
     bool j2 = false, drag = false, solar_pressure = false, heating = false;
-    double j2_coefficient;           // J2 [-]
-    Vec3 spin_axis = Vec3::UnitZ();  // k, unit [-]
-    double earth_rotation;           // ω_E [rad/s] (0: non-rotating atmosphere)
+    double j2_coefficient = 0.0;                                    // J2 [-]
+    Vec3 spin_axis = Vec3::UnitZ();                                 // k, unit [-]
+    double earth_rotation = 0.0;                                    // ω_E [rad/s] (0: non-rotating atmosphere)
     environment::AtmosphereModel atmosphere;
-    double satellite_drag_coefficient, tether_drag_coefficient;  // C_D [-]
-    double mother_area, sub_area;    // frontal (drag) areas S_M, S_S [m^2]
-    double mother_sun_area, sub_sun_area;  // sun-facing (solar pressure) areas [m^2]
-    Vec3 sun_direction = Vec3::UnitX();  // e_sun, unit, from Earth toward the Sun [-]
-    double solar_pressure_constant;  // P_sun [N/m^2]
-    double satellite_reflectivity, tether_reflectivity;  // α_r [-]
+    double satellite_drag_coefficient = 0.0, tether_drag_coefficient = 0.0;  // C_D [-]
+    double mother_area = 0.0, sub_area = 0.0;                       // frontal (drag) areas S_M, S_S [m^2]
+    double mother_sun_area = 0.0, sub_sun_area = 0.0;               // sun-facing (solar pressure) areas [m^2]
+    Vec3 sun_direction = Vec3::UnitX();                             // e_sun, unit, from Earth toward the Sun [-]
+    double solar_pressure_constant = 0.0;                           // P_sun [N/m^2]
+    double satellite_reflectivity = 0.0, tether_reflectivity = 0.0;  // α_r [-]
     environment::ThermalParameters thermal;  // includes the diameter d used by drag and SRP
-    double solar_flux, earth_temperature;    // I_s [W/m^2], T_e [K]
+    double solar_flux = 0.0, earth_temperature = 0.0;               // I_s [W/m^2], T_e [K]
     static Environment from_case(const Case& c);  // all switched as the case says
   };
 
