@@ -23,14 +23,21 @@ struct Kepler2D {
   }
 };
 
+// The e = 0.3 Kepler orbit of Kepler2D, and its state at perigee.
+KeplerOrbit kepler_orbit() { return KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0); }
+State kepler_start() {
+  const auto start = kepler_orbit().state(0.0);
+  State s(4);
+  s << start.position.x(), start.position.y(), start.velocity.x(), start.velocity.y();
+  return s;
+}
+
 // Position error after 0.37 of an e = 0.3 orbit (an end point with no symmetry to hide
 // errors), with n fixed steps; the exact answer comes from Kepler's equation.
 template <class Stepper>
 double fixed_step_error(int n, double& h) {
-  const auto orbit = KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0);
-  const auto start = orbit.state(0.0);
-  State s(4);
-  s << start.position.x(), start.position.y(), start.velocity.x(), start.velocity.y();
+  const auto orbit = kepler_orbit();
+  State s = kepler_start();
   const double T = 0.37 * orbit.period();
   h = T / n;
   Stepper stepper;
@@ -183,16 +190,6 @@ TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is
   CHECK(pi.calls < 0.95 * reference.calls);
 }
 
-namespace {
-// The e = 0.3 Kepler orbit of Kepler2D from perigee.
-State kepler_start() {
-  const auto start = KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0).state(0.0);
-  State s(4);
-  s << start.position.x(), start.position.y(), start.velocity.x(), start.velocity.y();
-  return s;
-}
-}  // namespace
-
 TEST_CASE("a restarted DenseIntegrator steps exactly as a new one", "[integrator]") {
   // Oracle: a fresh integrator from the same state. initialize must also reset the step
   // controller's memory (its last error and rejection), which 50 earlier steps have set.
@@ -216,7 +213,7 @@ TEST_CASE("RKF78 output times cost half a step each, as cuts at random points of
   // Landing on an output time cuts one step short; its small error must not shrink the steps
   // after it. Oracle: the same run with a single output at the end. An output time at a
   // uniformly random point of a step wastes half a step on average (13 RHS calls a step),
-  // plus 2% for the slightly different step sequence. Measured: 0.48 steps per output (11 128
+  // plus 2% for the slightly different step sequence. Measured: 0.47 steps per output (11 102
   // against 9 971 calls), and 0.88 when the cut step's error was fed to the controller.
   struct Counted {
     long* calls;
@@ -229,7 +226,7 @@ TEST_CASE("RKF78 output times cost half a step each, as cuts at random points of
   IntegratorSettings s;
   s.rtol = s.atol = 1e-10;
   s.stepper = StepperKind::rkf78;
-  const double span = 20.0 * KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0).period();
+  const double span = 20.0 * kepler_orbit().period();
   const auto calls_with_outputs = [&](double interval) {
     long calls = 0;
     integrate_observed(Counted{&calls}, kepler_start(), 0.0, span, interval, s, [](double, const State&) { return true; });

@@ -206,7 +206,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
       int rejected = 0;
       while (t < t_next) {
         double trial = std::min(h, t_next - t);
-        const bool last = trial == t_next - t;
+        const bool last = trial == t_next - t, cut = trial < h;  // cut: shortened to land on t_next
         const PiStepAdjuster memory = adjuster;
         if (controlled.try_step(std::cref(system), x, t, trial) == odeint::fail) {
           if (++rejected > 500) throw IntegrationError(t, "step size control failed (500 rejected steps)");
@@ -214,9 +214,13 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
           continue;
         }
         rejected = 0;
-        if (last && trial < h) adjuster = memory;  // a cut step: forget its error
-        if (!last) h = trial;  // keep the proposed step unless it was cut to land on t_next
-        if (last) t = t_next;  // land exactly, without round-off in t
+        // On success try_step leaves the controller's proposal for the next step in trial.
+        if (!last) {
+          h = trial;
+        } else {
+          if (cut) adjuster = memory;  // forget the cut step's error, and keep h
+          t = t_next;                  // land exactly, without round-off in t
+        }
       }
     } catch (const odeint::odeint_error& e) {
       throw IntegrationError(t, std::string("step size control failed (") + e.what() + ")");
