@@ -2,6 +2,7 @@ add_library(tether_core STATIC
   src/case.cpp
   src/full_equilibria.cpp
   src/full_model.cpp
+  src/full_model_jacobian.cpp
   src/kepler.cpp
   src/reduced_model.cpp
   src/rigid_dumbbell.cpp

@@ -28,6 +28,14 @@ concept HasJacobian = System<S> && requires(const S& s, const State& x, double t
   { s.jacobian(x, t) } -> std::convertible_to<Matrix>;
 };
 
+// A large sparse system may also give J·V for a block of k directions without forming J
+// (the full tether model: O(n k) instead of O(n² k)); the tangent dynamics then use it.
+template <class S>
+concept HasJacobianProduct = System<S> && requires(const S& s, const State& x, double t, const Matrix& v,
+                                                   Eigen::Map<Matrix> jv) {
+  s.jacobian_product(x, t, v, jv);
+};
+
 template <class S>
 concept HasSection = System<S> && requires(const S& s, const State& x, double t) {
   { s.section(x, t) } -> std::convertible_to<double>;

@@ -57,6 +57,8 @@ class DensityProfile {
     }
     return rho_r_ * std::pow(base, exponent_);
   }
+  // d ln ρ_a / dh = −(1 + μ_r)/H(h), H(h) = H_r + μ_r (h − h_r) the local scale height [1/m].
+  double log_slope(double h) const noexcept { return exponent_ * slope_ / (1.0 + slope_ * (h - h_r_)); }
 
  private:
   double rho_r_, slope_, h_r_, exponent_;
@@ -77,6 +79,26 @@ inline double drag_factor(double speed, double rho, double cd, double area) noex
 }
 inline Vec3 drag_force(const Vec3& v_rel, double rho, double cd, double area) noexcept {
   return drag_factor(v_rel.norm(), rho, cd, area) * v_rel;
+}
+
+// Derivatives of the drag force F_D = b v_r, b = drag_factor (−½ C_D ρ_a S |v_r|), from the
+// caller's v_r, r̂, b and d ln ρ_a/dh [N/m, N s/m]:
+//   ∂F/∂v = b (I + v̂_r v̂_rᵀ)                           (|v_r| v_r is homogeneous of degree 2)
+//   ∂F/∂r = ∂F/∂v · (−ω_E [k×]) + (d ln ρ_a/dh) F r̂ᵀ     (the wind, then the density's altitude gradient)
+// Both vanish with v_r (F is o(|v_r|) there).
+struct DragJacobian {
+  Eigen::Matrix3d position, velocity;
+};
+inline DragJacobian drag_jacobian(const Vec3& v_rel, const Vec3& r_hat, double factor, double log_slope,
+                                  double omega_e, const Vec3& k) noexcept {
+  const double speed2 = v_rel.squaredNorm();
+  DragJacobian j;
+  j.velocity = factor * Eigen::Matrix3d::Identity();
+  if (speed2 > 0.0) j.velocity += (factor / speed2) * v_rel * v_rel.transpose();
+  Eigen::Matrix3d k_cross;
+  k_cross << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
+  j.position = -omega_e * j.velocity * k_cross + (log_slope * factor) * v_rel * r_hat.transpose();
+  return j;
 }
 
 }  // namespace tether::environment

@@ -65,6 +65,23 @@ inline GravityCoefficients gravity_coefficients(double inv_r, double z, double m
   return {-mu_inv_r3 + f * (1.0 - 5.0 * z * z * inv_r2), 2.0 * f * z};
 }
 
+// ∂g/∂r of the same field [1/s²], from the caller's r, 1/|r| and z = r·k:
+//   ∂g/∂r = radial I + a r rᵀ + b (r kᵀ + k rᵀ) + c k kᵀ,
+//   a = 3μ/r⁵ + f (35 z²/r⁴ − 5/r²)  [1/(s² m²)],  b = −10 f z/r²  [1/(s² m)],  c = 2 f  [1/s²]
+// (differentiate radial and axial above; symmetric, as the gradient of a potential's gradient).
+inline Eigen::Matrix3d gravity_gradient(const Vec3& r, double inv_r, double z, const Vec3& k, double mu, double re,
+                                        double j2, bool with_j2) noexcept {
+  const GravityCoefficients g = gravity_coefficients(inv_r, z, mu, re, j2, with_j2);
+  const double inv_r2 = inv_r * inv_r;
+  const double mu_inv_r5 = mu * inv_r2 * inv_r2 * inv_r;
+  const double f = with_j2 ? -1.5 * j2 * re * re * mu_inv_r5 : 0.0;
+  const double a = 3.0 * mu_inv_r5 + f * (35.0 * z * z * inv_r2 - 5.0) * inv_r2;
+  const double b = -10.0 * f * z * inv_r2;
+  Eigen::Matrix3d m = a * r * r.transpose() + b * (r * k.transpose() + k * r.transpose()) + 2.0 * f * k * k.transpose();
+  m.diagonal().array() += g.radial;
+  return m;
+}
+
 // J2 part of the potential per unit mass: +(μ/r) J2 (R_E/r)² P2(sin φ)  [m²/s²].
 inline double j2_potential(const Vec3& r, double mu, double re, double j2, const Vec3& k) noexcept {
   const double r2 = r.squaredNorm();

@@ -75,6 +75,11 @@ struct HeatingCoefficients {
 inline double view_factor_of_squared_distance(double r_c2, double re) noexcept {
   return 0.5 * (1.0 - std::sqrt(1.0 - re * re / r_c2));
 }
+// df/d|r_c|² = −R_E² / (4 |r_c|⁴ sqrt(1 − (R_E/|r_c|)²)) [1/m²], so ∂f/∂r_c = 2 (df/d|r_c|²) r_c.
+inline double view_factor_slope(double r_c2, double re) noexcept {
+  const double q = re * re / r_c2;
+  return -0.25 * q / (r_c2 * std::sqrt(1.0 - q));
+}
 inline double view_factor(const Vec3& r_c, double re) noexcept {
   return view_factor_of_squared_distance(r_c.squaredNorm(), re);
 }

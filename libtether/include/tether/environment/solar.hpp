@@ -57,6 +57,13 @@ inline double sunlit_projected_length(const Vec3& segment, const Vec3& e_sun) no
   return segment.cross(e_sun).norm();
 }
 
+// ∂(ℓ|sin β|)/∂segment = (d − (d·e_sun) e_sun)/|d × e_sun| [-], from the caller's projected
+// length; 0 where it is 0 (the cone's symmetric subgradient, which central differences also give).
+inline Vec3 sunlit_projected_length_gradient(const Vec3& segment, const Vec3& e_sun, double projected) noexcept {
+  if (!(projected > 0.0)) return Vec3::Zero();
+  return (segment - segment.dot(e_sun) * e_sun) / projected;
+}
+
 // |sin β| [-], β = angle between the segment and e_sun; 0 for a zero-length segment.
 inline double abs_sin_beta(const Vec3& segment, const Vec3& e_sun) noexcept {
   const double length = segment.norm();

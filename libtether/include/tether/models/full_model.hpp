@@ -25,6 +25,7 @@
 // square roots and divisions; scalar factors per node (gravity, drag, solar pressure) and per
 // segment (P/ℓ, heat flows); then one assembly of the accelerations.
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,34 @@ class FullModel {
   double section(const State& x, double t) const;
   std::string check_state(const State& x, double t) const;
 
+  // --- exact linearisation (full_model_jacobian.cpp) ----------------------------------
+  // J = ∂f/∂x with every term of the RHS: point and J2 gravity gradients; the Kelvin-Voigt
+  // tension's stiffness, its damping (velocity block) and, with heating, its dependence on the
+  // temperatures through ℓ_e(T); drag with the co-rotating wind and the density's altitude
+  // gradient; solar pressure on lit elements; the heat flows' T⁴ terms, view factor and
+  // projected length. The RHS is continuous but not smooth on the switching surfaces (a
+  // segment going slack, the shadow's edge): J is the derivative of the branch active at x,
+  // and the shadow's jump is an event, not part of J. Within 1e-9 of the slack surface
+  // (strain and Kelvin-Voigt P/EA both ≥ −1e-9) J takes the taut branch, the one-sided
+  // derivative of a tether that is straight and just taut (the along-orbit equilibria).
+  //
+  // Sparsity (node i's position block p_i and velocity block v_i, 3 rows each; T_j one row;
+  // segment j joins nodes j−1 and j; "near i" = nodes i−1, i, i+1 that are tether nodes ≥ 1):
+  //   ṗ_i rows:  v_i (the identity: 3 entries)
+  //   v̇_i rows:  p_0 (gravity, for every i); p near i and v near i (tension, own gravity);
+  //              for i ≥ 1 also p_1, v_1 (M's own acceleration, subtracted, depends on ρ_1);
+  //              with drag v_0 and v_i; with heating T_i, T_{i+1} (and T_1 for i ≥ 1)
+  //   Ṫ_j rows:  p_0, p_{j−1}, p_j (segment vector and centre) and T_j (heating only)
+  // i.e. block-banded along the tether plus the dense coupling through M (node 0 and node 1).
+  // `jacobian_pattern` is that structure for this model's switches (values 1); `jacobian`
+  // has exactly that structure, explicit zeros included, so a sparse factorisation's symbolic
+  // analysis can be reused across states.
+  using SparseMatrix = Eigen::SparseMatrix<double>;
+  SparseMatrix jacobian(const State& x, double t) const;
+  SparseMatrix jacobian_pattern() const;
+  // JV = J(x) V for the k columns of V (n × k), in O(n k) without forming J.
+  void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+
   // --- layout ------------------------------------------------------------------------
   int beads() const { return p_.beads; }
   int node_count() const { return p_.beads + 2; }
@@ -132,6 +161,9 @@ class FullModel {
 
  private:
   double segment_tension(double length, double inv_length, double d_dot_dv, double inv_natural) const;
+  struct Linearisation;  // per-node and per-segment derivative blocks (full_model_jacobian.cpp)
+  void linearise(const State& x, Linearisation& l) const;
+  void apply(Linearisation& l, const double* v, double* jv) const;  // jv = J v, one direction
   void solve_equilibrium();
 
   Parameters p_;
@@ -151,6 +183,7 @@ class FullModel {
   Eigen::Matrix<double, 3, 2> sun_across_;    // unit u1, u2 completing e_sun to an orthonormal basis
 };
 
-static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel>);
+static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
+              HasJacobianProduct<FullModel>);
 
 }  // namespace tether

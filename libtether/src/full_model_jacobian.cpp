@@ -1,0 +1,227 @@
+// The full model's exact Jacobian (full_model.hpp, "exact linearisation").
+//
+// The derivatives are taken in absolute coordinates, per node and per segment, then mapped to
+// the state's Encke layout: with X_i = r_M + ρ_i (X_0 = r_M) and the absolute accelerations
+// A_i, the state's rates are A_0 for M and A_i − A_0 for the others, so
+//   δA_i = ∂A_i/∂X_i δX_i + ∂A_i/∂V_i δV_i + Σ_segments at i (± δf + ½ δF_s)/m_i,
+// with each segment's δd = δρ_j − δρ_{j−1} taken from the relative coordinates directly (not
+// as a difference of absolute ones, which would lose the tether's scale to M's 6.7e6 m).
+#include <cmath>
+#include <vector>
+
+#include "tether/environment/atmosphere.hpp"
+#include "tether/environment/gravity.hpp"
+#include "tether/environment/heating.hpp"
+#include "tether/environment/solar.hpp"
+#include "tether/models/full_model.hpp"
+
+namespace tether {
+
+namespace {
+using Mat3 = Eigen::Matrix3d;
+constexpr double switch_band = 1e-9;  // within this of the slack surface J takes the taut branch
+}  // namespace
+
+struct FullModel::Linearisation {
+  std::vector<Mat3> own_position;  // per node: ∂A_i/∂X_i of gravity and drag [1/s²]
+  std::vector<Mat3> own_velocity;  // per node: ∂A_i/∂V_i of drag [1/s]
+  std::vector<Mat3> stiffness;     // per segment: ∂f/∂d of the pull f = P d/ℓ on its upper node [N/m]
+  std::vector<Mat3> damping;       // per segment: ∂f/∂ḋ [N s/m]
+  std::vector<Vec3> thermal;       // per segment: ∂f/∂T (expansion) [N/K]
+  std::vector<Mat3> light;         // per segment: ∂F_s/∂d of its SRP force, half on each end node [N/m]
+  std::vector<Vec3> heat_stretch;  // per segment: ∂Ṫ/∂d [K/(s m)]
+  std::vector<Vec3> heat_centre;   // per segment: ∂Ṫ/∂r_c, r_c its centre [K/(s m)]
+  std::vector<double> heat_self;   // per segment: ∂Ṫ/∂T [1/s]
+  std::vector<double> delta_a;     // scratch of apply: δA, 3 per node [m/s²]
+
+  void resize(int nodes) {
+    const auto N = static_cast<std::size_t>(nodes), S = N - 1;
+    own_position.resize(N);
+    own_velocity.resize(N);
+    for (std::vector<Mat3>* m : {&stiffness, &damping, &light}) m->resize(S);
+    for (std::vector<Vec3>* v : {&thermal, &heat_stretch, &heat_centre}) v->resize(S);
+    heat_self.resize(S);
+    delta_a.resize(3 * N);
+  }
+};
+
+void FullModel::linearise(const State& x, Linearisation& l) const {
+  const int N = node_count(), S = N - 1;
+  if (static_cast<int>(l.own_position.size()) != N) l.resize(N);
+  const Vec3 rM = mother_position(x), vM = mother_velocity(x);
+  const Vec3 k_axis = env_.spin_axis, sun = env_.sun_direction;
+  const double re = p_.earth_radius;
+  const auto rho = [&](int i) { return i ? relative_position(x, i) : Vec3::Zero(); };
+  const auto rho_dot = [&](int i) { return i ? relative_velocity(x, i) : Vec3::Zero(); };
+
+  for (int i = 0; i < N; ++i) {  // gravity and drag act on each node alone
+    const Vec3 r = rM + rho(i);
+    const double radius = r.norm(), inv_r = 1.0 / radius;
+    l.own_position[i] =
+        environment::gravity_gradient(r, inv_r, r.dot(k_axis), k_axis, p_.mu, re, env_.j2_coefficient, env_.j2);
+    l.own_velocity[i].setZero();
+    if (!env_.drag) continue;
+    const Vec3 wind = environment::co_rotating_wind_velocity(r, vM + rho_dot(i), env_.earth_rotation, k_axis);
+    const double h = radius - re;
+    const double factor = environment::drag_factor(wind.norm(), density_(h), drag_coefficient_[i], drag_area_[i]);
+    const environment::DragJacobian dj = environment::drag_jacobian(wind, inv_r * r, factor, density_.log_slope(h),
+                                                                    env_.earth_rotation, k_axis);
+    l.own_position[i] += inverse_mass_[i] * dj.position;
+    l.own_velocity[i] = inverse_mass_[i] * dj.velocity;
+  }
+
+  const double EA = p_.axial_stiffness, alpha = p_.damping;
+  for (int k = 0; k < S; ++k) {  // segment k + 1 joins nodes k and k + 1
+    const Vec3 d = rho(k + 1) - rho(k), dv = rho_dot(k + 1) - rho_dot(k);
+    const double ell = d.norm();
+    const double l0 = natural_length_[k];
+    const double temperature = env_.heating ? x[temperature_index(k + 1)] : env_.thermal.T_st;
+    const double natural = natural_length(x, k + 1);
+    const Vec3 u = ell > 0.0 ? Vec3(d / ell) : Vec3::Zero();
+    l.stiffness[k].setZero();
+    l.damping[k].setZero();
+    l.thermal[k].setZero();
+    if (ell > 0.0) {
+      // P = EA [(ℓ/ℓ_e − 1) + α_d (d·ḋ)/(ℓ ℓ_e)] on the taut branch:
+      //   ∂P/∂d = (EA/ℓ_e) [u + α_d (ḋ − (u·ḋ) u)/ℓ],  ∂P/∂ḋ = (EA α_d/ℓ_e) u,  ∂P/∂ℓ_e = −(P + EA)/ℓ_e;
+      //   f = P u:  ∂f/∂d = (P/ℓ)(I − u uᵀ) + u ∂P/∂dᵀ,  ∂f/∂ḋ = u ∂P/∂ḋᵀ.
+      const double strain = ell / natural - 1.0;
+      const double P = EA * (strain + alpha * u.dot(dv) / natural);
+      if (strain >= -switch_band && P >= -switch_band * EA) {
+        const Vec3 dP_dd = (EA / natural) * (u + (alpha / ell) * (dv - u.dot(dv) * u));
+        l.stiffness[k] = (P / ell) * (Mat3::Identity() - u * u.transpose()) + u * dP_dd.transpose();
+        l.damping[k] = (EA * alpha / natural) * (u * u.transpose());
+        if (env_.heating) l.thermal[k] = (-(P + EA) / natural * l0 * env_.thermal.alpha_l) * u;
+      }
+    }
+    if (!(env_.solar_pressure || env_.heating)) continue;
+    const Vec3 centre = rM + 0.5 * (rho(k) + rho(k + 1));
+    const double projected = environment::in_shadow(centre, sun, re) ? 0.0 : environment::sunlit_projected_length(d, sun);
+    const Vec3 dq_dd = environment::sunlit_projected_length_gradient(d, sun, projected);
+    if (env_.solar_pressure) {
+      l.light[k] = environment::solar_pressure_factor(env_.solar_pressure_constant, env_.tether_reflectivity,
+                                                      env_.thermal.diameter) *
+                   (sun * dq_dd.transpose());
+    }
+    if (env_.heating) {
+      // Ṫ = (heat.solar q + heat.earth_ir ℓ f(|r_c|²) − heat.emission T⁴ ℓ) / (c_t m_j).
+      const double c = inverse_heat_capacity_[k], t3 = temperature * temperature * temperature;
+      const double centre2 = centre.squaredNorm();
+      const double view = environment::view_factor_of_squared_distance(centre2, re);
+      l.heat_stretch[k] = c * (heat_.solar * dq_dd + (heat_.earth_ir * view - heat_.emission * t3 * temperature) * u);
+      l.heat_centre[k] = (c * heat_.earth_ir * ell * 2.0 * environment::view_factor_slope(centre2, re)) * centre;
+      l.heat_self[k] = -4.0 * c * heat_.emission * t3 * ell;
+    }
+  }
+}
+
+// jv = J v for one direction v (both of the state's size).
+void FullModel::apply(Linearisation& l, const double* v, double* jv) const {
+  const int N = node_count(), S = N - 1;
+  using Map3 = Eigen::Map<const Vec3>;
+  const Eigen::Index vel = velocity_index(0), temp = 6 * N;
+  const Map3 drM(v), dvM(v + vel);
+  const auto d_rho = [&](int i) { return i ? Vec3(Map3(v + 3 * i)) : Vec3::Zero(); };
+  const auto d_rho_dot = [&](int i) { return i ? Vec3(Map3(v + vel + 3 * i)) : Vec3::Zero(); };
+  double* const da = l.delta_a.data();
+  for (int i = 0; i < N; ++i) {
+    Eigen::Map<Vec3> a(da + 3 * i);
+    a.noalias() = l.own_position[i] * (drM + d_rho(i));
+    if (env_.drag) a.noalias() += l.own_velocity[i] * (dvM + d_rho_dot(i));
+  }
+  for (int k = 0; k < S; ++k) {
+    const Vec3 dd = d_rho(k + 1) - d_rho(k);
+    Vec3 df = l.stiffness[k] * dd + l.damping[k] * (d_rho_dot(k + 1) - d_rho_dot(k));
+    if (env_.heating) df += l.thermal[k] * v[temp + k];
+    Eigen::Map<Vec3> upper(da + 3 * k), lower(da + 3 * (k + 1));
+    upper += inverse_mass_[k] * df;
+    lower -= inverse_mass_[k + 1] * df;
+    if (env_.solar_pressure) {
+      const Vec3 ds = 0.5 * (l.light[k] * dd);
+      upper += inverse_mass_[k] * ds;
+      lower += inverse_mass_[k + 1] * ds;
+    }
+    if (env_.heating) {
+      const Vec3 d_centre = drM + 0.5 * (d_rho(k) + d_rho(k + 1));
+      jv[temp + k] = l.heat_stretch[k].dot(dd) + l.heat_centre[k].dot(d_centre) + l.heat_self[k] * v[temp + k];
+    }
+  }
+  for (Eigen::Index c = 0; c < vel; ++c) jv[c] = v[vel + c];  // ṙ = v
+  const Map3 a0(da);
+  Eigen::Map<Vec3>(jv + vel) = a0;
+  for (int i = 1; i < N; ++i) Eigen::Map<Vec3>(jv + vel + 3 * i) = Map3(da + 3 * i) - a0;
+}
+
+void FullModel::jacobian_product(const State& x, double, const Eigen::Ref<const Matrix>& v,
+                                 Eigen::Ref<Matrix> jv) const {
+  thread_local Linearisation l;
+  linearise(x, l);
+  for (Eigen::Index c = 0; c < v.cols(); ++c) apply(l, v.col(c).data(), jv.col(c).data());
+}
+
+FullModel::SparseMatrix FullModel::jacobian_pattern() const {
+  const int N = node_count(), S = N - 1;
+  const Eigen::Index n = dimension();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> mask = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
+  const auto mark = [&](Eigen::Index row, Eigen::Index rows, Eigen::Index col, Eigen::Index cols) {
+    mask.block(row, col, rows, cols).setConstant(true);
+  };
+  const auto T = [&](int segment) { return temperature_index(segment); };
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Index p = position_index(i), v = velocity_index(i);
+    for (int c = 0; c < 3; ++c) mask(p + c, v + c) = true;
+    mark(v, 3, position_index(0), 3);
+    for (int j = std::max(1, i - 1); j <= std::min(N - 1, i + 1); ++j) {
+      mark(v, 3, position_index(j), 3);
+      mark(v, 3, velocity_index(j), 3);
+    }
+    if (i >= 1) {
+      mark(v, 3, position_index(1), 3);
+      mark(v, 3, velocity_index(1), 3);
+    }
+    if (env_.drag) {
+      mark(v, 3, velocity_index(0), 3);
+      mark(v, 3, v, 3);
+    }
+    if (env_.heating) {
+      if (i >= 1) mark(v, 3, T(i), 1);
+      if (i + 1 <= S) mark(v, 3, T(i + 1), 1);
+      if (i >= 1) mark(v, 3, T(1), 1);
+    }
+  }
+  if (env_.heating) {
+    for (int j = 1; j <= S; ++j) {
+      mark(T(j), 1, position_index(0), 3);
+      if (j - 1 >= 1) mark(T(j), 1, position_index(j - 1), 3);
+      mark(T(j), 1, position_index(j), 3);
+      mask(T(j), T(j)) = true;
+    }
+  }
+  std::vector<Eigen::Triplet<double>> entries;
+  for (Eigen::Index c = 0; c < n; ++c)
+    for (Eigen::Index r = 0; r < n; ++r)
+      if (mask(r, c)) entries.emplace_back(r, c, 1.0);
+  SparseMatrix pattern(n, n);
+  pattern.setFromTriplets(entries.begin(), entries.end());
+  return pattern;
+}
+
+// Column by column from apply (one formula for J and for J·V), then read into the pattern.
+FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
+  thread_local Linearisation l;
+  linearise(x, l);
+  const Eigen::Index n = dimension();
+  Matrix dense(n, n);
+  State unit = State::Zero(n);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    unit[c] = 1.0;
+    apply(l, unit.data(), dense.col(c).data());
+    unit[c] = 0.0;
+  }
+  SparseMatrix j = jacobian_pattern();
+  for (Eigen::Index c = 0; c < j.outerSize(); ++c)
+    for (SparseMatrix::InnerIterator it(j, c); it; ++it) it.valueRef() = dense(it.row(), it.col());
+  return j;
+}
+
+}  // namespace tether
