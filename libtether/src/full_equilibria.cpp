@@ -17,13 +17,6 @@ Mat3 skew(const Vec3& w) {
   return m;
 }
 
-// ∂g/∂R of point-mass gravity g = −μ R/|R|³: −μ/|R|³ (I − 3 R̂ R̂ᵀ) [1/s²].
-Mat3 gravity_gradient(const Vec3& R, double mu) {
-  const double r = R.norm();
-  const Vec3 u = R / r;
-  return (-mu / (r * r * r)) * (Mat3::Identity() - 3.0 * u * u.transpose());
-}
-
 Vec3 gravity(const Vec3& R, double mu) {
   const double r2 = R.squaredNorm();
   return (-mu / (r2 * std::sqrt(r2))) * R;
@@ -68,55 +61,21 @@ void RotatingFrame::operator()(const State& x, State& dxdt, double) const {
   }
 }
 
-// Absolute accelerations A_i (inertial) of every node, differentiated with respect to the
-// rotating-frame state; then v̇_M = A_0 + frame terms, ρ̈_i = A_i − A_0 + frame terms.
-// The segment extension rate d·Δv is the same in both frames (d·(Ω × d) = 0), so the
-// tether's damping adds no Ω-dependent position terms.
+// FullModel's exact Jacobian, in rotating-frame coordinates. With x_in = C x_rot
+// (v_in = v_rot + Ω × r per node) and v̇_rot = a(C x_rot) − 2 Ω × v_rot − Ω × (Ω × r):
+//   ∂v̇_rot/∂r = ∂a/∂r + ∂a/∂v [Ω×] − [Ω×]²,   ∂v̇_rot/∂v_rot = ∂a/∂v − 2 [Ω×],   ṙ = v_rot.
 Matrix RotatingFrame::jacobian(const State& x, double) const {
-  const int N = model_.node_count();
-  const FullModel::Parameters& p = model_.parameters();
-  const Eigen::Index n = dimension();
-  Matrix dA = Matrix::Zero(3 * N, n);  // ∂A_i/∂x
-  auto P = [](int i) { return FullModel::position_index(i); };
-  auto V = [&](int i) { return model_.velocity_index(i); };
-  const Vec3 rM = x.segment<3>(0);
-  for (int i = 0; i < N; ++i) {
-    const Vec3 R = i == 0 ? rM : Vec3(rM + x.segment<3>(P(i)));
-    const Mat3 G = gravity_gradient(R, p.mu);
-    dA.block<3, 3>(3 * i, P(0)) += G;
-    if (i > 0) dA.block<3, 3>(3 * i, P(i)) += G;
-  }
-  for (int j = 1; j < N; ++j) {
-    const Vec3 d = x.segment<3>(P(j)) - (j > 1 ? Vec3(x.segment<3>(P(j - 1))) : Vec3::Zero());
-    const Vec3 w = x.segment<3>(V(j)) - (j > 1 ? Vec3(x.segment<3>(V(j - 1))) : Vec3::Zero());
-    const double ell = d.norm(), natural = model_.natural_length(j), EA = p.axial_stiffness, alpha = p.damping;
-    const double strain = ell / natural - 1.0;
-    if (strain < -1e-9) continue;  // clearly slack: no force, no stiffness
-    const Vec3 u = d / ell;
-    const double rate = d.dot(w) / ell;  // ℓ̇
-    const double tension = EA * (strain + alpha * rate / natural);
-    const Vec3 dP_dd = (EA / natural) * (u + alpha * (w / ell - (d.dot(w) / (ell * ell * ell)) * d));
-    const Mat3 Kd = (tension / ell) * (Mat3::Identity() - u * u.transpose()) + u * dP_dd.transpose();
-    const Mat3 Kw = (EA * alpha / natural) * (u * u.transpose());
-    // f = P d/ℓ pulls node j−1 by +f and node j by −f; d = ρ_j − ρ_{j−1} (ρ_0 ≡ 0).
-    for (int node : {j - 1, j}) {
-      const double sign = (node == j - 1 ? 1.0 : -1.0) / model_.node_mass(node);
-      dA.block<3, 3>(3 * node, P(j)) += sign * Kd;
-      dA.block<3, 3>(3 * node, V(j)) += sign * Kw;
-      if (j > 1) {
-        dA.block<3, 3>(3 * node, P(j - 1)) -= sign * Kd;
-        dA.block<3, 3>(3 * node, V(j - 1)) -= sign * Kw;
-      }
-    }
-  }
+  const Matrix inertial(model_.jacobian(to_inertial(x), 0.0));
   const Mat3 W = skew(omega());
-  Matrix J = Matrix::Zero(n, n);
-  for (int i = 0; i < N; ++i) {
-    J.block<3, 3>(P(i), V(i)) = Mat3::Identity();
-    J.block(V(i), 0, 3, n) = dA.middleRows(3 * i, 3);
-    if (i > 0) J.block(V(i), 0, 3, n) -= dA.middleRows(0, 3);
-    J.block<3, 3>(V(i), V(i)) += -2.0 * W;
-    J.block<3, 3>(V(i), P(i)) += -W * W;
+  Matrix J = inertial;
+  for (int i = 0; i < model_.node_count(); ++i)
+    J.middleCols<3>(FullModel::position_index(i)) += inertial.middleCols<3>(model_.velocity_index(i)) * W;
+  for (int i = 0; i < model_.node_count(); ++i) {
+    const Eigen::Index p = FullModel::position_index(i), v = model_.velocity_index(i);
+    J.middleRows<3>(p).setZero();
+    J.block<3, 3>(p, v) = Mat3::Identity();
+    J.block<3, 3>(v, v) -= 2.0 * W;
+    J.block<3, 3>(v, p) -= W * W;
   }
   return J;
 }

@@ -5,11 +5,19 @@
 //     y = [x; vec(Q)],   x ∈ R^n,  Q ∈ R^(n×k) (column-major),
 //     x' = f(x, t),      Q' = J(x, t) Q,
 //
-// with J the system's analytic jacobian when it has one (HasJacobian) and otherwise, column
-// by column, the central directional difference of jacobian.hpp (2k RHS calls per
-// evaluation instead of an n×n jacobian and an n×n×k product, which pays off for the
-// 132-state full tether model when k ≪ n). If the system has a section, the wrapper
-// forwards it on x, so that Poincaré machinery can run on the tangent flow too.
+// with J Q from, in this order: the system's own product (HasJacobianProduct: the full tether
+// model's exact sparse J applied in O(n k)); its analytic jacobian (HasJacobian, a dense
+// product); or, column by column, the central directional difference of jacobian.hpp (2k RHS
+// calls per evaluation), only for systems with neither. If the system has a section, the
+// wrapper forwards it on x, so that Poincaré machinery can run on the tangent flow too.
+//
+// Step-size control sees every component of y, the tangent columns included: the integrator
+// keeps Q as accurate as x (per component, atol + rtol |Q_ij|). With an exact J the tangent
+// equations are exactly as smooth and as stiff as the flow's own variational equations, so
+// they do not shorten the step beyond what the flow's stability already imposes
+// (results/BENCHMARKS.md: the full model's steps with and without the tangent columns). The
+// finite-difference tangent was the exception: its O(ε^(2/3)) noise, differenced by the
+// embedded error estimate, made the step collapse ~10⁴ times below the flow's.
 //
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is
@@ -54,7 +62,9 @@ class TangentSystem {
     dydt.head(n_) = f_;
     const Eigen::Map<const Matrix> q(y.data() + n_, n_, k_);
     Eigen::Map<Matrix> dq(dydt.data() + n_, n_, k_);
-    if constexpr (HasJacobian<S>) {
+    if constexpr (HasJacobianProduct<S>) {
+      system_.jacobian_product(x_, t, q, dq);
+    } else if constexpr (HasJacobian<S>) {
       j_ = system_.jacobian(x_, t);
       dq.noalias() = j_ * q;
     } else {

@@ -32,11 +32,11 @@
 // circular orbit at exactly their natural spacing, the full-model counterpart of the
 // reduced model's "S on M's orbit at exactly the unstretched length".
 //
-// Linearisation. `RotatingFrame::jacobian` is analytic for the ideal model (point-mass
-// gravity, Kelvin-Voigt tether; environment forces off). At a segment with P = 0 the
-// tension-only law has a kink; the Jacobian takes the taut branch (η ≥ 1) there, which is
-// the physically relevant side for a tether that is straight and just taut, and it treats
-// a segment as slack only when it is clearly shortened (η < 1 − 1e-9).
+// Linearisation. `RotatingFrame::jacobian` is FullModel's exact Jacobian (one Jacobian in the
+// codebase) carried into the rotating frame, so it holds every environment term the model has
+// switched on. At a segment with P = 0 the tension-only law has a kink; FullModel::jacobian
+// takes the taut branch within 1e-9 of it, the physically relevant side for a tether that is
+// straight and just taut (the along-orbit equilibria, where every P = 0).
 //
 // Mode identification (`identify_mode`). From an eigenvector's position part: an orbit
 // mode moves M more than any node moves relative to M; otherwise the mass-weighted
