@@ -32,7 +32,6 @@ struct FullModel::Linearisation {
   std::vector<Vec3> heat_stretch;  // per segment: ∂Ṫ/∂d [K/(s m)]
   std::vector<Vec3> heat_centre;   // per segment: ∂Ṫ/∂r_c, r_c its centre [K/(s m)]
   std::vector<double> heat_self;   // per segment: ∂Ṫ/∂T [1/s]
-  std::vector<double> delta_a;     // scratch of apply: δA, 3 per node [m/s²]
 
   void resize(int nodes) {
     const auto N = static_cast<std::size_t>(nodes), S = N - 1;
@@ -41,7 +40,6 @@ struct FullModel::Linearisation {
     for (std::vector<Mat3>* m : {&stiffness, &damping, &light}) m->resize(S);
     for (std::vector<Vec3>* v : {&thermal, &heat_stretch, &heat_centre}) v->resize(S);
     heat_self.resize(S);
-    delta_a.resize(3 * N);
   }
 };
 
@@ -115,51 +113,85 @@ void FullModel::linearise(const State& x, Linearisation& l) const {
   }
 }
 
-// jv = J v for one direction v (both of the state's size).
-void FullModel::apply(Linearisation& l, const double* v, double* jv) const {
+// The product on transposed directions, vt = vᵀ (K × n) to jt = (J v)ᵀ: each state component's
+// K values are contiguous, so that every block product, (K × 3)·(3 × 3), vectorises across the
+// directions when K is large (3-4× faster than 3 × K blocks for K = n), and is fixed-size code
+// for K = 1.
+template <int K>
+void FullModel::apply_transposed(const Linearisation& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
+                                 Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const {
   const int N = node_count(), S = N - 1;
-  using Map3 = Eigen::Map<const Vec3>;
   const Eigen::Index vel = velocity_index(0), temp = 6 * N;
-  const Map3 drM(v), dvM(v + vel);
-  const auto d_rho = [&](int i) { return i ? Vec3(Map3(v + 3 * i)) : Vec3::Zero(); };
-  const auto d_rho_dot = [&](int i) { return i ? Vec3(Map3(v + vel + 3 * i)) : Vec3::Zero(); };
-  double* const da = l.delta_a.data();
-  for (int i = 0; i < N; ++i) {
-    Eigen::Map<Vec3> a(da + 3 * i);
-    a.noalias() = l.own_position[i] * (drM + d_rho(i));
-    if (env_.drag) a.noalias() += l.own_velocity[i] * (dvM + d_rho_dot(i));
+  thread_local Eigen::Matrix<double, K, Eigen::Dynamic> da;  // δAᵀ, 3 columns per node [m/s²]
+  Eigen::Matrix<double, K, 3> dx(vt.rows(), 3), dd(vt.rows(), 3), df(vt.rows(), 3);
+  da.resize(vt.rows(), 3 * N);
+  jt.resize(vt.rows(), vt.cols());
+  const auto position = [&](int i) { return vt.template middleCols<3>(position_index(i)); };
+  const auto velocity = [&](int i) { return vt.template middleCols<3>(velocity_index(i)); };
+  for (int i = 0; i < N; ++i) {  // δA_i = ∂A_i/∂X_i δX_i + ∂A_i/∂V_i δV_i, δX_i = δr_M + δρ_i
+    dx = position(0);
+    if (i) dx += position(i);
+    da.template middleCols<3>(3 * i).noalias() = dx * l.own_position[i].transpose();
+    if (!env_.drag) continue;
+    dx = velocity(0);
+    if (i) dx += velocity(i);
+    da.template middleCols<3>(3 * i).noalias() += dx * l.own_velocity[i].transpose();
   }
-  for (int k = 0; k < S; ++k) {
-    const Vec3 dd = d_rho(k + 1) - d_rho(k);
-    Vec3 df = l.stiffness[k] * dd + l.damping[k] * (d_rho_dot(k + 1) - d_rho_dot(k));
-    if (env_.heating) df += l.thermal[k] * v[temp + k];
-    Eigen::Map<Vec3> upper(da + 3 * k), lower(da + 3 * (k + 1));
-    upper += inverse_mass_[k] * df;
-    lower -= inverse_mass_[k + 1] * df;
+  for (int s = 0; s < S; ++s) {  // segment s + 1 joins nodes s and s + 1; δd = δρ_{s+1} − δρ_s
+    dd = position(s + 1);
+    if (s) dd -= position(s);
+    dx = velocity(s + 1);
+    if (s) dx -= velocity(s);
+    df.noalias() = dd * l.stiffness[s].transpose();
+    df.noalias() += dx * l.damping[s].transpose();
+    if (env_.heating) df.noalias() += vt.col(temp + s) * l.thermal[s].transpose();
+    da.template middleCols<3>(3 * s) += inverse_mass_[s] * df;
+    da.template middleCols<3>(3 * (s + 1)) -= inverse_mass_[s + 1] * df;
     if (env_.solar_pressure) {
-      const Vec3 ds = 0.5 * (l.light[k] * dd);
-      upper += inverse_mass_[k] * ds;
-      lower += inverse_mass_[k + 1] * ds;
+      df.noalias() = 0.5 * dd * l.light[s].transpose();
+      da.template middleCols<3>(3 * s) += inverse_mass_[s] * df;
+      da.template middleCols<3>(3 * (s + 1)) += inverse_mass_[s + 1] * df;
     }
     if (env_.heating) {
-      const Vec3 d_centre = drM + 0.5 * (d_rho(k) + d_rho(k + 1));
-      jv[temp + k] = l.heat_stretch[k].dot(dd) + l.heat_centre[k].dot(d_centre) + l.heat_self[k] * v[temp + k];
+      dx = position(0) + 0.5 * position(s + 1);  // δr_c
+      if (s) dx += 0.5 * position(s);
+      jt.col(temp + s).noalias() = dd * l.heat_stretch[s];
+      jt.col(temp + s).noalias() += dx * l.heat_centre[s];
+      jt.col(temp + s) += l.heat_self[s] * vt.col(temp + s);
     }
   }
-  for (Eigen::Index c = 0; c < vel; ++c) jv[c] = v[vel + c];  // ṙ = v
-  const Map3 a0(da);
-  Eigen::Map<Vec3>(jv + vel) = a0;
-  for (int i = 1; i < N; ++i) Eigen::Map<Vec3>(jv + vel + 3 * i) = Map3(da + 3 * i) - a0;
+  jt.leftCols(vel) = vt.middleCols(vel, vel);  // ṙ = v
+  jt.template middleCols<3>(vel) = da.template leftCols<3>();
+  for (int i = 1; i < N; ++i)
+    jt.template middleCols<3>(velocity_index(i)) = da.template middleCols<3>(3 * i) - da.template leftCols<3>();
+}
+
+// jv = J v: a few directions one at a time (fixed-size code), many at once.
+void FullModel::apply(const Linearisation& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const {
+  constexpr Eigen::Index one_at_a_time = 8;
+  if (v.cols() <= one_at_a_time) {
+    thread_local Eigen::RowVectorXd vt, jt;
+    for (Eigen::Index c = 0; c < v.cols(); ++c) {
+      vt = v.col(c).transpose();
+      apply_transposed<1>(l, vt, jt);
+      jv.col(c) = jt.transpose();
+    }
+    return;
+  }
+  thread_local Matrix vt, jt;
+  vt = v.transpose();
+  apply_transposed<Eigen::Dynamic>(l, vt, jt);
+  jv = jt.transpose();
 }
 
 void FullModel::jacobian_product(const State& x, double, const Eigen::Ref<const Matrix>& v,
                                  Eigen::Ref<Matrix> jv) const {
   thread_local Linearisation l;
   linearise(x, l);
-  for (Eigen::Index c = 0; c < v.cols(); ++c) apply(l, v.col(c).data(), jv.col(c).data());
+  apply(l, v, jv);
 }
 
-FullModel::SparseMatrix FullModel::jacobian_pattern() const {
+FullModel::SparseMatrix FullModel::build_jacobian_pattern() const {
   const int N = node_count(), S = N - 1;
   const Eigen::Index n = dimension();
   Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> mask = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
@@ -206,19 +238,12 @@ FullModel::SparseMatrix FullModel::jacobian_pattern() const {
   return pattern;
 }
 
-// Column by column from apply (one formula for J and for J·V), then read into the pattern.
+// J·I by the product (one formula for J and for J·V), read into the pattern.
 FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
-  thread_local Linearisation l;
-  linearise(x, l);
   const Eigen::Index n = dimension();
   Matrix dense(n, n);
-  State unit = State::Zero(n);
-  for (Eigen::Index c = 0; c < n; ++c) {
-    unit[c] = 1.0;
-    apply(l, unit.data(), dense.col(c).data());
-    unit[c] = 0.0;
-  }
-  SparseMatrix j = jacobian_pattern();
+  jacobian_product(x, 0.0, Matrix::Identity(n, n), dense);
+  SparseMatrix j = pattern_;
   for (Eigen::Index c = 0; c < j.outerSize(); ++c)
     for (SparseMatrix::InnerIterator it(j, c); it; ++it) it.valueRef() = dense(it.row(), it.col());
   return j;

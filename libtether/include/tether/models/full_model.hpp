@@ -105,7 +105,7 @@ class FullModel {
   // analysis can be reused across states.
   using SparseMatrix = Eigen::SparseMatrix<double>;
   SparseMatrix jacobian(const State& x, double t) const;
-  SparseMatrix jacobian_pattern() const;
+  const SparseMatrix& jacobian_pattern() const { return pattern_; }
   // JV = J(x) V for the k columns of V (n × k), in O(n k) without forming J.
   void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
 
@@ -163,8 +163,12 @@ class FullModel {
   double segment_tension(double length, double inv_length, double d_dot_dv, double inv_natural) const;
   struct Linearisation;  // per-node and per-segment derivative blocks (full_model_jacobian.cpp)
   void linearise(const State& x, Linearisation& l) const;
-  void apply(Linearisation& l, const double* v, double* jv) const;  // jv = J v, one direction
+  void apply(const Linearisation& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+  template <int K>
+  void apply_transposed(const Linearisation& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
+                        Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const;
   void solve_equilibrium();
+  SparseMatrix build_jacobian_pattern() const;
 
   Parameters p_;
   Environment env_;
@@ -181,6 +185,7 @@ class FullModel {
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
   Eigen::Matrix<double, 3, 2> sun_across_;    // unit u1, u2 completing e_sun to an orthonormal basis
+  SparseMatrix pattern_;                      // jacobian_pattern(), built once
 };
 
 static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
