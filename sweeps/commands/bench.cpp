@@ -1,7 +1,10 @@
 // `tether bench`: the performance figures of results/BENCHMARKS.md, measured on this machine.
 //   - ns per RHS evaluation of the full model (n from the case), ideal and with every
 //     perturbation on, and of the reduced model;
-//   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance.
+//   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance;
+//   - the tangent dynamics of the full model (exact J·V): ns per call with k = 2 and k = n
+//     tangent vectors, and their RHS calls over the Fig. 4 run against the flow's (the tangent
+//     columns are under the step-size control too, tangent.hpp).
 // Each RHS figure is the minimum over many short repetitions, which filters out time
 // stolen by other processes (the usual estimator for a deterministic kernel); the wall time
 // of the integration is the median of five runs.
@@ -13,6 +16,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "tether/analysis/lyapunov.hpp"
+#include "tether/analysis/tangent.hpp"
 #include "tether/integrator.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/models/reduced_model.hpp"
@@ -30,11 +35,10 @@ double median(std::vector<double> v) {
 }
 
 template <class Model>
-double ns_per_rhs(const Model& model, const State& x0) {
+double ns_per_rhs(const Model& model, const State& x0, int calls = 20000) {
   State x = x0, dx(x0.size());
   volatile double sink = 0.0;
   double best = INFINITY;
-  const int calls = 20000;
   for (int rep = 0; rep < 40; ++rep) {
     const auto start = Clock::now();
     for (int k = 0; k < calls; ++k) {
@@ -105,6 +109,32 @@ int bench(int argc, const char* const* argv) {
                        c.output.interval, integrator_settings(c), [](double, const State&) { return true; });
     walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
   }
+  // Tangent dynamics: k = 2 (the Lyapunov command's common case) and k = n (the spectrum).
+  const State x_fig4 = ideal_model.initial_state(0.0, c.initial.pitch_rate);
+  const Eigen::Index n = ideal_model.dimension();
+  struct TangentFigures {
+    Eigen::Index k;
+    double ns;
+    long calls;
+    double duration;
+  };
+  std::vector<TangentFigures> tangents;
+  for (const Eigen::Index k : {Eigen::Index{2}, n}) {
+    const analysis::TangentSystem<FullModel> tangent(ideal_model, k);
+    const State y0 = tangent.pack(x_fig4, analysis::detail::generic_orthonormal(n, k));
+    // The full spectrum costs ~n times more per call: its run is shortened to 1/20 of the case's.
+    const double duration = k == n ? c.output.duration / 20.0 : c.output.duration;
+    long tangent_calls = 0;
+    const Counted<analysis::TangentSystem<FullModel>> counted{&tangent, &tangent_calls};
+    integrate_observed(counted, y0, 0.0, duration, duration, integrator_settings(c),
+                       [](double, const State&) { return true; });
+    tangents.push_back({k, ns_per_rhs(tangent, y0, k == n ? 200 : 20000), tangent_calls, duration});
+  }
+  long flow_short = 0;
+  const Counted<FullModel> counted_flow{&ideal_model, &flow_short};
+  integrate_observed(counted_flow, x_fig4, 0.0, c.output.duration / 20.0, c.output.duration / 20.0,
+                     integrator_settings(c), [](double, const State&) { return true; });
+
   std::printf("tether bench (n = %d, rtol = %g, atol = %g)\n", c.model.nodes, c.integrator.rtol, c.integrator.atol);
   std::printf("  full model RHS, ideal:              %8.1f ns/call\n", t_ideal);
   std::printf("  full model RHS, all perturbations:  %8.1f ns/call  (%.2fx ideal)\n", t_all, t_all / t_ideal);
@@ -113,6 +143,13 @@ int bench(int argc, const char* const* argv) {
   std::printf("  reduced model RHS:                  %8.1f ns/call\n", t_reduced);
   std::printf("  Fig. 4 run, %.0f s simulated:       %8.3f s wall, %ld RHS calls (%.1f ns/call incl. stepper)\n",
               c.output.duration, median(walls), calls, median(walls) / static_cast<double>(calls) * 1e9);
+  for (const TangentFigures& f : tangents) {
+    const long flow_calls = f.duration == c.output.duration ? calls : flow_short;
+    std::printf("  tangent RHS, k = %3ld (exact J·V):   %8.1f ns/call  (%.1fx the ideal RHS); over %.0f s %ld calls, "
+                "%.2fx the flow's %ld\n",
+                static_cast<long>(f.k), f.ns, f.ns / t_ideal, f.duration, f.calls,
+                static_cast<double>(f.calls) / static_cast<double>(flow_calls), flow_calls);
+  }
   return 0;
 }
 
