@@ -12,12 +12,16 @@
 // wrapper forwards it on x, so that Poincaré machinery can run on the tangent flow too.
 //
 // Step-size control sees every component of y, the tangent columns included: the integrator
-// keeps Q as accurate as x (per component, atol + rtol |Q_ij|). With an exact J the tangent
-// equations are exactly as smooth and as stiff as the flow's own variational equations, so
-// they do not shorten the step beyond what the flow's stability already imposes
-// (results/BENCHMARKS.md: the full model's steps with and without the tangent columns). The
-// finite-difference tangent was the exception: its O(ε^(2/3)) noise, differenced by the
-// embedded error estimate, made the step collapse ~10⁴ times below the flow's.
+// keeps Q as accurate as x, per component atol + rtol (|Q_ij| + h |Q'_ij|). For the full tether
+// model at rtol = atol = 1e-10 that costs 4.8× (k = 2) to 5.2× (k = n) the flow's steps
+// (`tether bench`; results/BENCHMARKS.md): the damped axial modes, which the trajectory leaves
+// at rest and so steps over at its stability limit, are excited in Q and must be resolved
+// there. Error control on x alone was measured and rejected: it keeps the flow's steps, but it
+// put the fastest exponents at −4.25 instead of −4.00 1/s, and at a fixed point (x' = 0) it lets
+// the step grow without bound while Q still evolves. With an exact J the tangent equations are
+// as smooth as the flow's own variational equations; the finite-difference tangent, whose
+// O(ε^(2/3)) noise the embedded error estimate differences, made the step collapse 10⁴-fold,
+// which is why the full model now always uses its exact product.
 //
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is

@@ -1,0 +1,135 @@
+// Lyapunov exponents of the full n-node model through its exact tangent flow, against
+// oracles that do not come from the tangent code: Liouville's formula (the spectrum's sum is
+// the time-average of tr J, the phase-space contraction of the tether's damping), the
+// finite-time exponent of a regular libration decaying like ln(T)/T, and the reduced model's
+// exponent on the paper's chaotic orbit.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "tether/analysis/lyapunov.hpp"
+#include "tether/constants.hpp"
+#include "tether/integrator.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/models/reduced_model.hpp"
+
+using namespace tether;
+using namespace tether::analysis;
+
+namespace {
+
+IntegratorSettings settings(double tol) {
+  IntegratorSettings s;
+  s.rtol = s.atol = tol;
+  return s;
+}
+
+// (1/T) ∫ tr J dt along the trajectory, trapezoid on samples every `dt`.
+double mean_trace(const FullModel& m, const State& x0, double duration, double dt, const IntegratorSettings& s) {
+  double sum = 0.0, previous = 0.0;
+  long k = 0;
+  integrate_observed(m, x0, 0.0, duration, dt, s, [&](double, const State& x) {
+    const double trace = Matrix(m.jacobian(x, 0.0)).trace();
+    if (k++ > 0) sum += 0.5 * (previous + trace) * dt;
+    previous = trace;
+    return true;
+  });
+  return sum / duration;
+}
+
+}  // namespace
+
+TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouville)", "[full][lyapunov]") {
+  // Ideal model: every segment stays taut, so tr J = −Σ_j (EA α_d/ℓ_e,j)(1/m_{j−1} + 1/m_j), a
+  // constant of the damping alone. With drag and heating on, tr J varies along the orbit and
+  // its average is taken numerically.
+  for (const bool environment : {false, true}) {
+    Case c;
+    c.initial.pitch_rate = 5e-5;
+    c.environment.drag = c.environment.heating = c.environment.j2 = environment;
+    const FullModel m = FullModel::from_case(c);
+    const State x0 = m.initial_state(0.0, c.initial.pitch_rate);
+    LyapunovOptions o;
+    o.count = 0;  // all 132 (153 with heating)
+    o.total_time = 200.0;
+    o.renormalisation_interval = 5.0;  // exp((λ1 − λn) τ) = e^20: the columns stay independent
+    const LyapunovResult r = lyapunov_spectrum(m, x0, 0.0, settings(1e-10), o);
+    REQUIRE(r.status == Status::ok);
+    REQUIRE(r.exponents.size() == m.dimension());
+    double expected = 0.0;
+    if (!environment) {
+      const FullModel::Parameters& p = m.parameters();
+      for (int j = 1; j <= m.segment_count(); ++j)
+        expected -= p.axial_stiffness * p.damping / m.natural_length(j) * (1.0 / m.node_mass(j - 1) + 1.0 / m.node_mass(j));
+    } else {
+      expected = mean_trace(m, x0, o.total_time, 0.5, settings(1e-10));  // tr J varies on the orbit's time scale
+    }
+    const double sum = r.exponents.sum();
+    INFO("environment " << environment << ": Σλ = " << sum << " 1/s, ⟨tr J⟩ = " << expected << " 1/s");
+    // Σ ln R_jj = ln |det Φ| exactly, so the difference is integration error of the tangent
+    // flow: at the stability-limited step (h|λ| ≈ 0.8 for the stiffest damped axial modes) the
+    // Dormand-Prince amplification factor differs from e^(hλ) by ~1e-4 relative per step.
+    CHECK(std::abs(sum - expected) <= 1e-3 * std::abs(expected));
+  }
+}
+
+TEST_CASE("full model: the finite-time λ1 of the regular free libration decays like ln(T)/T", "[full][lyapunov]") {
+  // Fig. 4's libration on a circular orbit is regular: tangent vectors grow polynomially (at
+  // most quadratically, through the defective pair of the orbit's along-track drift), so
+  // T λ1(T) grows by at most 2 ln 2 per doubling of T, where a chaotic orbit's grows by λ1 T.
+  Case c;
+  c.initial.pitch_rate = 5e-5;
+  const FullModel m = FullModel::from_case(c);
+  const double T = m.parameters().orbit.period();
+  LyapunovOptions o;
+  o.count = 1;
+  o.total_time = 16 * T;
+  o.renormalisation_interval = T / 20;
+  const LyapunovResult r = lyapunov_spectrum(m, m.initial_state(0.0, 5e-5), 0.0, settings(1e-9), o);
+  REQUIRE(r.status == Status::ok);
+  std::vector<double> growth;  // T λ1(T) at 2, 4, 8, 16 orbits
+  for (Eigen::Index i = 0; i < r.history_time.size(); ++i) {
+    const double orbits = r.history_time[i] / T;
+    for (double mark : {2.0, 4.0, 8.0, 16.0})
+      if (std::abs(orbits - mark) < 1e-6) growth.push_back(r.history(i, 0) * r.history_time[i]);
+  }
+  REQUIRE(growth.size() == 4);
+  for (std::size_t i = 0; i + 1 < growth.size(); ++i) {
+    INFO("ln growth at " << (2 << i) << " and " << (4 << i) << " orbits: " << growth[i] << ", " << growth[i + 1]);
+    CHECK(growth[i + 1] - growth[i] <= 2.0 * std::log(2.0) + 0.2);
+  }
+  // λ1(T) = (ln growth)/T: from 2 to 16 orbits a decay like ln(T)/T divides it by ~4-5, where a
+  // positive exponent would hold it (→ 1 as the transient fades).
+  const double ratio = (growth[3] / 16.0) / (growth[0] / 2.0);
+  INFO("λ1 per orbit after 2 and 16 orbits: " << growth[0] / 2.0 << ", " << growth[3] / 16.0);
+  CHECK(ratio < 0.35);
+}
+
+TEST_CASE("full model at e = 0.3625: λ1 is positive and of the reduced model's order", "[full][lyapunov][slow]") {
+  Case c;
+  c.orbit.eccentricity = 0.3625;
+  c.initial.pitch = constants::pi / 150;
+  const FullModel full = FullModel::from_case(c);
+  c.model.type = ModelType::reduced;
+  const ReducedModel reduced = ReducedModel::from_case(c);
+  const double T = full.parameters().orbit.period();
+  LyapunovOptions o;
+  o.count = 1;
+  o.transient_time = 10 * T;
+  o.total_time = 40 * T;
+  o.renormalisation_interval = T / 20;
+  const LyapunovResult rf = lyapunov_spectrum(full, full.initial_state(c.initial.pitch, 0.0), 0.0, settings(1e-8), o);
+  const LyapunovResult rr =
+      lyapunov_spectrum(reduced, reduced.initial_state(c.initial.pitch, 0.0), 0.0, settings(1e-8), o);
+  REQUIRE(rf.status == Status::ok);
+  REQUIRE(rr.status == Status::ok);
+  const double full_per_orbit = rf.exponents[0] * T, reduced_per_orbit = rr.exponents[0] * T;
+  INFO("λ1 per orbit: full " << full_per_orbit << " ± " << rf.errors[0] * T << ", reduced " << reduced_per_orbit
+                            << " ± " << rr.errors[0] * T);
+  // The reduced model's starts near θ0 = π/150 give 0.8-2.5 per orbit (test_paper_dynamics:
+  // sticky chaos); the full model adds string and axial modes but has the same pitch dynamics.
+  CHECK(full_per_orbit > 0.3);
+  CHECK(full_per_orbit > 0.3 * reduced_per_orbit);
+  CHECK(full_per_orbit < 3.0 * reduced_per_orbit);
+}
