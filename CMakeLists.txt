@@ -1,8 +1,18 @@
 cmake_minimum_required(VERSION 3.25)
 project(tether VERSION 0.1.0 DESCRIPTION "Nonlinear dynamics of flexible tethered satellite systems" LANGUAGES C CXX)
 
-option(TETHER_BUILD_TESTS "Build the Catch2 test suites" ON)
+# As a subproject (add_subdirectory, FetchContent) tether builds only its libraries, and
+# only what the found dependencies allow: tether::analysis needs Eigen and Boost headers,
+# tether::io adds HDF5, the `tether` program and tether::sweep add Boost.Program_options
+# and OpenMP. The tests and the program are for tether's own development and packaging.
+option(TETHER_BUILD_TESTS "Build the Catch2 test suites" ${PROJECT_IS_TOP_LEVEL})
+option(TETHER_BUILD_PROGRAM "Build the tether command line and tether::sweep (needs HDF5, OpenMP, Boost.Program_options)"
+       ${PROJECT_IS_TOP_LEVEL})
+option(TETHER_WITH_HDF5 "Build tether::io, the HDF5 result files" ${PROJECT_IS_TOP_LEVEL})
 option(TETHER_WITH_MPI "Build MPI support into the sweep driver" OFF)
+if(TETHER_BUILD_PROGRAM)
+  set(TETHER_WITH_HDF5 ON)
+endif()
 # x86-64-v3 (AVX2 and FMA) runs the full model 10-30% faster
 # than the x86-64 baseline (results/BENCHMARKS.md). It is a fixed instruction set, not
 # -march=native, so every such CPU computes the same bits. Used only if the building CPU
@@ -15,19 +25,34 @@ if(TETHER_AVX2)
                         TETHER_CPU_HAS_AVX2)
   unset(CMAKE_REQUIRED_FLAGS)
   if(TETHER_CPU_HAS_AVX2)
+    # Directory-scoped: tether's own targets only; it is in no target's usage requirements.
     add_compile_options(-march=x86-64-v3)
   else()
     message(STATUS "tether: this CPU lacks AVX2/FMA; building for the x86-64 baseline")
   endif()
 endif()
 
+# The RHS kernels call sqrt/pow on every node; without errno semantics GCC may inline and
+# share them. It changes no IEEE result, only whether errno is set. Directory-scoped like
+# -march: tether's own sources (libraries, program, tests) get it, a user's targets do not
+# (a library must not change its users' math semantics).
+add_compile_options(-fno-math-errno)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
+if(TETHER_BUILD_PROGRAM)
+  find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+else()
+  find_package(Boost 1.74 REQUIRED)
+endif()
+if(TETHER_WITH_HDF5)
+  find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
+endif()
 if(TETHER_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
 endif()
+
+include(GNUInstallDirs)
 
 # Provenance: the commit is baked in at configure time.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
@@ -38,9 +63,14 @@ endif()
 
 add_subdirectory(libtether)
 add_subdirectory(analysis)
-add_subdirectory(sweeps)
+if(TETHER_BUILD_PROGRAM)
+  add_subdirectory(sweeps)
+endif()
 
 if(TETHER_BUILD_TESTS)
+  if(NOT TETHER_BUILD_PROGRAM)
+    message(FATAL_ERROR "TETHER_BUILD_TESTS needs TETHER_BUILD_PROGRAM (the tests run the tether command line)")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -1,3 +1,25 @@
+# tether::sweep: the batch sweep driver behind `tether bifurcation` (grid, checkpoint and
+# resume, threads and MPI ranks, progress) and the bifurcation file layout. Its headers are
+# installed as tether/sweep/*.hpp.
+add_library(tether_sweep STATIC
+  sweep/bifurcation_file.cpp
+  sweep/checkpoint.cpp
+  sweep/driver.cpp
+  sweep/grid.cpp
+  sweep/progress.cpp
+)
+add_library(tether::sweep ALIAS tether_sweep)
+set_target_properties(tether_sweep PROPERTIES EXPORT_NAME sweep)
+target_include_directories(tether_sweep PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tether>)
+target_link_libraries(tether_sweep PUBLIC tether_io PRIVATE OpenMP::OpenMP_CXX)
+# The sweep driver splits the grid over MPI ranks when built with TETHER_WITH_MPI=ON.
+if(TETHER_WITH_MPI)
+  target_compile_definitions(tether_sweep PRIVATE TETHER_WITH_MPI)
+  target_link_libraries(tether_sweep PRIVATE MPI::MPI_CXX)
+endif()
+
 add_executable(tether
   main.cpp
   cli/command_line.cpp
@@ -9,15 +31,5 @@ add_executable(tether
   commands/merge.cpp
   commands/poincare.cpp
   commands/simulate.cpp
-  sweep/bifurcation_file.cpp
-  sweep/checkpoint.cpp
-  sweep/driver.cpp
-  sweep/grid.cpp
-  sweep/progress.cpp
 )
-target_link_libraries(tether PRIVATE tether::analysis Boost::program_options OpenMP::OpenMP_CXX)
-# The sweep driver splits the grid over MPI ranks when built with TETHER_WITH_MPI=ON.
-if(TETHER_WITH_MPI)
-  target_compile_definitions(tether PRIVATE TETHER_WITH_MPI)
-  target_link_libraries(tether PRIVATE MPI::MPI_CXX)
-endif()
+target_link_libraries(tether PRIVATE tether_sweep Boost::program_options)

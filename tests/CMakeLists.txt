@@ -8,7 +8,7 @@ target_link_libraries(tether_catch_main PUBLIC Catch2::Catch2)
 # label "slow" and are left out of the default run (ctest -LE slow).
 function(tether_test_suite name)
   add_executable(${name} ${ARGN} $<TARGET_OBJECTS:tether_catch_main>)
-  target_link_libraries(${name} PRIVATE tether::analysis Catch2::Catch2)
+  target_link_libraries(${name} PRIVATE tether::io Catch2::Catch2)
   # Suites that run the real command line find it here (support/tether_command.hpp).
   target_compile_definitions(${name} PRIVATE TETHER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              TETHER_EXECUTABLE="$<TARGET_FILE:tether>")

@@ -3,10 +3,8 @@
 tether_test_suite(test_sweeps
   test_sweep_units.cpp
   test_sweeps_cli.cpp
-  ${PROJECT_SOURCE_DIR}/sweeps/sweep/grid.cpp
-  ${PROJECT_SOURCE_DIR}/sweeps/sweep/checkpoint.cpp
 )
-target_include_directories(test_sweeps PRIVATE ${PROJECT_SOURCE_DIR}/sweeps)
+target_link_libraries(test_sweeps PRIVATE tether::sweep)
 find_program(TETHER_MPIRUN NAMES mpirun mpiexec)
 set(sweeps_mpirun "")
 if(TETHER_WITH_MPI AND TETHER_MPIRUN)
