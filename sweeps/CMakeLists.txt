@@ -33,3 +33,5 @@ add_executable(tether
   commands/simulate.cpp
 )
 target_link_libraries(tether PRIVATE tether_sweep Boost::program_options)
+# An installed tether keeps the directories of the libraries it was linked with (HDF5, MPI).
+set_target_properties(tether PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)

@@ -1,0 +1,11 @@
+# The installed package as a third party meets it: `cmake --install` into a fresh prefix,
+# examples/ configured against it with CMAKE_PREFIX_PATH, built and run (run_examples.cmake).
+# About a minute on 2 cores, mostly compiling the two examples.
+add_test(NAME install_examples
+         COMMAND ${CMAKE_COMMAND}
+                 -DTETHER_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+                 -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_examples.cmake)
+set_tests_properties(install_examples PROPERTIES LABELS fast TIMEOUT 600)
