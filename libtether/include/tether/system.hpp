@@ -8,6 +8,49 @@
 // (`HasJacobian`) and a finite-difference tangent otherwise, and `section(x, t)` when
 // the type has a natural Poincaré section (`HasSection`, perigee passage for the
 // tether models): a smooth scalar whose upward zero crossings are the section events.
+//
+// The contract, for anyone writing a system:
+//
+// - Sizes. `x` has dimension() components and `dxdt` arrives already sized dimension():
+//   write every component, and never resize it (the call must not allocate; it is the hot
+//   path). Its previous contents are unspecified, not zero. dimension() is fixed for the
+//   object's lifetime.
+// - A pure function of (x, t). Integrators, the tangent wrappers and the finite
+//   differences call the system at trial states and times, out of order, several times per
+//   step (Dormand-Prince: 6; a finite-difference Jacobian: 2n more), and rejected steps are
+//   thrown away. The result must depend on (x, t) and the object's parameters only.
+// - Copied by value. Every integrator, TangentSystem and two-trajectory pair holds its own
+//   copy (`S system_`), made when the algorithm starts, so S must be copyable and cheap
+//   enough to copy once per run. State kept inside the object does not survive: a counter
+//   in a `mutable` member counts one copy's calls and never adds up in the caller's object.
+//   To observe calls, hold a pointer or reference to something outside (an atomic for
+//   threads); parameters changed after the call has started are not seen.
+// - Concurrency. An algorithm calls only const members. Algorithms running on different
+//   threads may share one system object (each copies it, and some also call the original
+//   directly, e.g. Newton's residual), so const members must be safe to call concurrently:
+//   no unsynchronised `mutable` scratch. tether's models keep none; a system that needs
+//   scratch should give each thread its own object, as the sweep driver does (one model
+//   copy per grid point). One integrator, and one result, belongs to one thread.
+// - Failure. Throwing std::domain_error from the call stops the integration like a failed
+//   step: the integrator turns it into IntegrationError at the current time, and analysis
+//   results report Status::integration_failed with its message. Prefer check_state for a
+//   state outside the model's validity (below): it is checked on accepted steps only.
+//
+// What each optional part changes:
+// - jacobian(x, t) -> Matrix (HasJacobian): n×n, ∂f/∂x at (x, t). Used by the tangent flow
+//   (Lyapunov spectra, periodic-orbit monodromies) and by equilibria's Newton and
+//   linearisation instead of central differences of step ε^(1/3) max(|x_i|, scale)
+//   (analysis/jacobian.hpp): exact rather than O(h²) and cheaper for large n. It must agree
+//   with the operator (the tests check each model's against the finite difference).
+// - section(x, t) -> double (HasSection): the overloads that take no section argument
+//   (poincare_section, orbit_diagram, periodic_orbit, continue_periodic_orbit) use its
+//   upward zero crossings, refined by Brent's method on the dense output. It must be smooth
+//   along trajectories; its sign change is the event. Without it those overloads do not
+//   compile, and a hyperplane or callable must be passed where the algorithm accepts one.
+// - check_state(x, t) -> std::string (HasStateCheck): called after every accepted step,
+//   not at trial stages; a non-empty message stops the integration with IntegrationError
+//   (the tether models: a node below 100 km, the floor of the atmosphere model). Without
+//   it only a non-finite state stops a run.
 #include <Eigen/Core>
 #include <concepts>
 #include <string>
