@@ -55,11 +55,18 @@ endif()
 
 include(GNUInstallDirs)
 
-# Provenance: the commit is baked in at configure time.
+# Provenance: the commit is baked in at configure time (version.hpp: `tether --version`, the
+# HDF5 root attribute git_commit). A commit or checkout moves HEAD's reflog, which re-runs the
+# configure step on the next build, so the commit stays that of the sources built.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE TETHER_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT TETHER_GIT_COMMIT)
   set(TETHER_GIT_COMMIT "unknown")
+endif()
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE tether_git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(tether_git_dir AND EXISTS "${tether_git_dir}/logs/HEAD")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${tether_git_dir}/logs/HEAD")
 endif()
 
 add_subdirectory(libtether)

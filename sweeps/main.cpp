@@ -9,6 +9,7 @@
 #include "cli/command_line.hpp"
 #include "commands/commands.hpp"
 #include "tether/analysis/result_file.hpp"
+#include "tether/version.hpp"
 
 namespace {
 
@@ -45,6 +46,10 @@ int main(int argc, char** argv) {
       std::string(argv[1]) == "help") {
     usage(std::cout);
     return argc < 2 ? 2 : 0;
+  }
+  if (std::string(argv[1]) == "--version") {
+    std::printf("tether %s (git commit %s)\n", tether::version, tether::git_commit);
+    return 0;
   }
   for (const Command& c : commands) {
     if (c.name != std::string(argv[1])) continue;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "../support/tether_command.hpp"
+#include "tether/version.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,6 +21,17 @@ Result run(const std::string& arguments) { return tether::testing::run_tether(ar
 fs::path scratch(const std::string& name) { return tether::testing::temp_path(name); }
 
 }  // namespace
+
+TEST_CASE("tether --version prints the version and the git commit", "[cli]") {
+  const Result r = run("--version");
+  INFO(r.output);
+  CHECK(r.status == 0);
+  CHECK(r.output == std::string("tether ") + tether::version + " (git commit " + tether::git_commit + ")\n");
+  // A 12-digit abbreviated hash when built from a git checkout (this suite always is).
+  const std::string commit = tether::git_commit;
+  CHECK(commit.size() == 12);
+  CHECK(commit.find_first_not_of("0123456789abcdef") == std::string::npos);
+}
 
 TEST_CASE("bad input exits 2, names key, value and range, and writes nothing", "[cli]") {
   struct Case {
