@@ -166,3 +166,67 @@ TEST_CASE("continuation in e: the reduced model's θ = 0 branch follows the rigi
     CHECK(std::abs(r.map_jacobian.determinant() - 1.0) < 1e-6);
   }
 }
+
+namespace {
+
+// Van der Pol, x' = y, y' = μ(1 − x²) y − x: an unstable focus at the origin inside a stable
+// limit cycle. For μ = 1 the cycle's period is 6.6632868593 (e.g. Strogatz, Nonlinear Dynamics
+// and Chaos, §7.5, computed to more digits by many authors).
+struct VanDerPol {
+  double mu = 1.0;
+  Eigen::Index dimension() const { return 2; }
+  void operator()(const State& x, State& dxdt, double /*t*/) const {
+    dxdt[0] = x[1];
+    dxdt[1] = mu * (1.0 - x[0] * x[0]) * x[1] - x[0];
+  }
+};
+
+double diagonal_section(const State& x, double /*t*/) { return x[0] + x[1]; }
+
+PeriodicOrbitResult van_der_pol_orbit(const State& seed) {
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-11;
+  PeriodicOrbitOptions opt;
+  opt.max_return_time = 50.0;
+  return periodic_orbit(VanDerPol{}, seed, 0.0, diagonal_section, s, opt);
+}
+
+}  // namespace
+
+TEST_CASE("periodic orbit: an equilibrium on the section is reported as one, not as an orbit", "[periodic]") {
+  // Issue 15's reproducer: the seed (1, 1) projects along ∇g onto the origin, whose linearised
+  // flow returns to x + y = 0 after T = 5.44 with P(x) − x ≈ 8 x, a residual far below any
+  // absolute tolerance. It used to come back as "converged in 0 Newton steps", status ok.
+  const PeriodicOrbitResult r = van_der_pol_orbit((State(2) << 1.0, 1.0).finished());
+  INFO(r.message);
+  CHECK(r.status == Status::equilibrium);
+  CHECK(r.state.cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(r.message.find("equilibrium") != std::string::npos);
+  CHECK(r.message.find("0.000000") == std::string::npos);  // numbers as %g, not std::to_string
+  CHECK(to_string(r.status) == "equilibrium");
+
+  // Seeded exactly at the equilibrium (a section through it): no trajectory ever returns.
+  const auto through_origin = [](const State& x, double) { return x[0] - x[1]; };
+  IntegratorSettings s;
+  const PeriodicOrbitResult at = periodic_orbit(VanDerPol{}, State::Zero(2), 0.0, through_origin, s);
+  INFO(at.message);
+  CHECK(at.status == Status::equilibrium);
+  CHECK(at.iterations == 0);
+}
+
+TEST_CASE("periodic orbit: the Van der Pol limit cycle through the same section", "[periodic]") {
+  // Oracles: the published period, and Liouville's formula: the monodromy's determinant is
+  // exp(∮ div f dt) = trivial multiplier (1, the flow direction) × the map's multiplier.
+  const PeriodicOrbitResult r = van_der_pol_orbit((State(2) << 2.0, -2.0).finished());
+  INFO(r.message);
+  REQUIRE(r.status == Status::ok);
+  CHECK(std::abs(r.return_time - 6.6632868593) < 1e-7);  // accepted at ‖r‖ ≤ 1e-9 L ≈ 1.3e-8
+  REQUIRE(r.multipliers.size() == 1);
+  const double mu = r.multipliers[0].real();
+  CHECK(mu > 0.0);
+  CHECK(mu < 1.0);  // stable cycle
+  CHECK(std::abs(mu - r.monodromy.determinant()) < 1e-6 * mu);
+  CHECK(std::abs(diagonal_section(r.state, 0.0)) < 1e-12);
+  CHECK(r.message.find("residual") != std::string::npos);
+  CHECK(r.message.find("0.000000") == std::string::npos);
+}

@@ -122,7 +122,7 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
     return fail(Status::not_converged, "only " + std::to_string(point.recorded) + " of " + std::to_string(n_samples) +
                                            " samples (after " + std::to_string(options.transient_crossings) +
                                            " transient crossings) within max_duration = " +
-                                           std::to_string(options.max_duration));
+                                           detail::number(options.max_duration));
   }
   point.final_state = crossings.final_state;
   point.final_time = crossings.final_time;
@@ -157,13 +157,13 @@ OrbitDiagramResult orbit_diagram(const std::vector<double>& grid, MakeSystem&& m
       point.initial_state = seed;
       point.initial_time = seed_time;
       point.status = Status::invalid_argument;
-      point.message = std::string("make_system(") + std::to_string(p) + ") failed: " + e.what();
+      point.message = "make_system(" + detail::number(p) + ") failed: " + e.what();
     }
     if (sys) point = orbit_diagram_point(*sys, p, seed, seed_time, obs, settings, options);
     if (point.status != Status::ok) {
       if (result.failed == 0) {
         result.status = point.status;
-        result.message = "first failure at parameter " + std::to_string(p) + ": " + point.message;
+        result.message = "first failure at parameter " + detail::number(p) + ": " + point.message;
       }
       ++result.failed;
     }

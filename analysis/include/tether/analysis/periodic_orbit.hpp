@@ -34,9 +34,19 @@
 //     (M − I) Δz = −r,   x ← x + B Δz,   then x is projected back onto g(x, t0) = 0 along ∇g.
 // M − I is solved by a complete orthogonal decomposition (minimum-norm step), so a unit
 // multiplier (a family of periodic orbits, a conserved quantity) does not break the step.
-// Accepted (status ok) when ‖r‖∞ ≤ tolerance · max(‖x‖∞, scale); the iteration also stops when
+// Accepted (status ok) when ‖r‖∞ ≤ tolerance · L, relative to the size of the orbit
+//     L = max(‖x‖∞, ‖f(x, t0)‖∞ T),
+// the larger of the state and the distance the flow carries x in one return time T; there is
+// no absolute floor, so a tiny residual near x = 0 is not enough. The iteration also stops when
 // the step is below step_tolerance · max(‖x‖∞, scale) (round-off or integration error floor)
-// and then reports not_converged unless the residual criterion holds. Unstable (saddle) orbits
+// and then reports not_converged unless the residual criterion holds.
+// Equilibria. On a section that depends on the state (∇_x g ≠ 0) an equilibrium lying on it
+// is a spurious fixed point: the trajectory from a point near it leaves and returns along the
+// linearised flow (a focus returns after half a turn), and P(x) − x → 0 with x. The result is
+// Status::equilibrium, not ok, when the flow at the fixed point vanishes at the acceptance
+// resolution: ‖f(x, t0)‖∞ T ≤ tolerance · max(‖x‖∞, scale). On a pure time section (∇_x g = 0)
+// and in period mode an equilibrium is a genuine fixed point of the map (the circular-orbit
+// equilibria at e = 0, where continuation in e starts) and is accepted. Unstable (saddle) orbits
 // need multiple shooting (`segments` > 1, see detail::multiple_shooting): the same Newton
 // iteration on the K nodes, with M the product of the segment matrices. The residual cannot go
 // below the integration error, about rtol·‖x‖∞: choose tolerance above that.
@@ -74,9 +84,9 @@ namespace tether::analysis {
 
 struct PeriodicOrbitOptions {
   int max_iterations = 20;
-  double tolerance = 1e-9;        // accept when ‖r‖∞ ≤ tolerance · max(‖x‖∞, scale) [-]
+  double tolerance = 1e-9;        // accept when ‖r‖∞ ≤ tolerance · max(‖x‖∞, ‖f‖∞ T) [-]
   double step_tolerance = 1e-13;  // stop when ‖Δx‖∞ ≤ step_tolerance · max(‖x‖∞, scale) [-]
-  double scale = 1.0;             // size below which a component counts as near zero [state units]
+  double scale = 1.0;             // size below which a component counts as near zero (steps, equilibria) [state units]
   double max_step = 0.0;          // largest Newton step as a fraction of max(‖x‖∞, scale); 0 = unlimited
   Direction direction = Direction::upward;  // section mode: which crossings count
   double min_return_time = 0.0;   // section mode: crossings before t0 + this are ignored [time]
@@ -233,7 +243,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
     }
     if (!found) {
       seg.status = Status::not_converged;
-      seg.message = "no section crossing within max_return_time = " + std::to_string(opt.max_return_time);
+      seg.message = "no section crossing within max_return_time = " + number(opt.max_return_time);
       return seg;
     }
     seg.end = y.head(n);
@@ -251,7 +261,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
   const double gdot = grad.dot(f) + dgdt;
   if (!(std::abs(gdot) > 0.0) || !std::isfinite(gdot)) {
     seg.status = Status::not_converged;
-    seg.message = "the trajectory meets the section tangentially (dg/dt = " + std::to_string(gdot) + ")";
+    seg.message = "the trajectory meets the section tangentially (dg/dt = " + number(gdot) + ")";
     return seg;
   }
   seg.dp = seg.phi - f * (grad.transpose() * seg.phi) / gdot;
@@ -284,10 +294,12 @@ inline PeriodicOrbitResult invalid_orbit(std::string message) {
 // whose Jacobian is block-bidiagonal in Φ_k. K = 1 is single shooting. Splitting the orbit
 // keeps the growth e^{λτ} per segment small, which single shooting of a saddle orbit (growth
 // e^{λT} ≈ 5e4 per perigee map of the along-orbit equilibrium) cannot afford.
+// `reject_equilibria`: a fixed point where the flow vanishes is reported as Status::equilibrium
+// (state-dependent sections; header comment).
 template <System S, class Last, class Project>
 PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double tau, int segments, const Matrix& basis,
                                       Last&& last, Project&& project, const IntegratorSettings& settings,
-                                      const PeriodicOrbitOptions& opt) {
+                                      const PeriodicOrbitOptions& opt, bool reject_equilibria) {
   PeriodicOrbitResult r;
   r.initial_time = t0;
   r.section_basis = basis;
@@ -320,7 +332,18 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
   const auto size = [&](const State& v) { return std::max(v.cwiseAbs().maxCoeff(), opt.scale); };
   double first_residual = -1.0;
   bool final_evaluation = false;
+  State flow(n);
   for (int it = 0;; ++it) {
+    sys(nodes[0], flow, t0);
+    const double speed = flow.cwiseAbs().maxCoeff();
+    if (reject_equilibria && speed == 0.0) {  // its trajectory would never return to the section
+      r.status = Status::equilibrium;
+      r.message = "the flow vanishes at x (Newton iteration " + std::to_string(it) +
+                  "): an equilibrium, not a periodic orbit";
+      r.state = nodes[0];
+      r.iterations = it;
+      return r;
+    }
     std::vector<Segment> segs(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) {
       const State& x = nodes[static_cast<std::size_t>(k)];
@@ -351,22 +374,32 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
     r.monodromy = end.phi * chain;
     r.map_jacobian = basis.transpose() * end.dp * chain * basis;
     if (first_residual < 0.0) first_residual = r.residual;
-    const double accept = opt.tolerance * size(nodes[0]);
+    const double travel = speed * std::abs(r.return_time);  // ‖f(x, t0)‖∞ T
+    const double resolution = opt.tolerance * size(nodes[0]);
+    if (reject_equilibria && travel <= resolution) {
+      r.status = Status::equilibrium;
+      r.message = "the fixed point is an equilibrium, not a periodic orbit: the flow there, |f| = " + number(speed) +
+                  ", moves it " + number(travel) + " in the return time " + number(r.return_time) +
+                  ", within tolerance * max(|x|, scale) = " + number(resolution) + " (Newton iteration " +
+                  std::to_string(it) + ", residual " + number(r.residual) + ")";
+      break;
+    }
+    const double accept = opt.tolerance * std::max(nodes[0].cwiseAbs().maxCoeff(), travel);
     if (final_evaluation || r.residual <= accept) {
       r.status = r.residual <= accept ? Status::ok : Status::not_converged;
       r.message = (final_evaluation ? "Newton step below step_tolerance after " : "converged in ") +
-                  std::to_string(it) + " Newton steps, residual " + std::to_string(r.residual);
+                  std::to_string(it) + " Newton steps, residual " + number(r.residual);
       break;
     }
     if (it >= opt.max_iterations) {
       r.status = Status::not_converged;
       r.message = "no convergence in max_iterations = " + std::to_string(opt.max_iterations) + " (residual " +
-                  std::to_string(r.residual) + ")";
+                  number(r.residual) + ")";
       break;
     }
     if (!std::isfinite(r.residual) || r.residual > 1e8 * std::max(first_residual, accept)) {
       r.status = Status::not_converged;
-      r.message = "Newton iteration diverged (residual " + std::to_string(r.residual) + ")";
+      r.message = "Newton iteration diverged (residual " + number(r.residual) + ")";
       break;
     }
     // Jacobian of R with respect to w.
@@ -441,7 +474,8 @@ PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, c
     return detail::flow_to_section(sys, v, t_begin, std::max(t_begin, t0 + opt.min_return_time),
                                    t0 + opt.max_return_time, section, settings, opt);
   };
-  return detail::multiple_shooting(sys, x, t0, tau, opt.segments, basis, last, project, settings, opt);
+  const bool state_section = grad.cwiseAbs().maxCoeff() > 0.0;
+  return detail::multiple_shooting(sys, x, t0, tau, opt.segments, basis, last, project, settings, opt, state_section);
 }
 
 // The same with the system's own section (perigee passage for the tether models).
@@ -470,7 +504,7 @@ PeriodicOrbitResult periodic_orbit_stroboscopic(const S& sys, const State& seed,
     return detail::flow_segment(sys, v, t_begin, t0 + period, settings, opt);
   };
   return detail::multiple_shooting(sys, seed, t0, tau, opt.segments, Matrix::Identity(n, n), last, [](State&) {},
-                                   settings, opt);
+                                   settings, opt, false);
 }
 
 struct ContinuationOptions {
@@ -526,7 +560,7 @@ ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, Make
     try {
       sys.emplace(make_system(p));
     } catch (const std::exception& e) {
-      point.orbit = detail::invalid_orbit(std::string("make_system(") + std::to_string(p) + ") failed: " + e.what());
+      point.orbit = detail::invalid_orbit("make_system(" + detail::number(p) + ") failed: " + e.what());
     }
     if (sys) {
       State guess;
@@ -560,7 +594,7 @@ ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, Make
     if (point.orbit.status != Status::ok) {
       if (result.failed == 0) {
         result.status = point.orbit.status;
-        result.message = "first failure at parameter " + std::to_string(p) + ": " + point.orbit.message;
+        result.message = "first failure at parameter " + detail::number(p) + ": " + point.orbit.message;
       }
       ++result.failed;
     }

@@ -2,6 +2,7 @@
 // Outcome of an analysis algorithm. Every result struct in tether::analysis carries a
 // `status` and a human-readable `message`; algorithms never throw for numerical trouble
 // (an integration failure, too few section crossings) and never print.
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -15,6 +16,8 @@ enum class Status {
   not_converged,       // the algorithm ran out of time or iterations (e.g. fewer crossings than asked
                        // for before t_max, an error estimate above the requested tolerance)
   invalid_argument,    // an option or input was out of range; `message` names it, its value and the range
+  equilibrium,         // the fixed point found is an equilibrium (the flow vanishes there), not a
+                       // periodic orbit (periodic_orbit.hpp)
 };
 
 inline std::string_view to_string(Status s) {
@@ -23,11 +26,20 @@ inline std::string_view to_string(Status s) {
     case Status::integration_failed: return "integration_failed";
     case Status::not_converged: return "not_converged";
     case Status::invalid_argument: return "invalid_argument";
+    case Status::equilibrium: return "equilibrium";
   }
   return "unknown";
 }
 
 namespace detail {
+// A number for a message, as printf's %g (six significant digits): "3.2e-12", "0.5",
+// "5500", where std::to_string would print "0.000000" for a small residual.
+inline std::string number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
 // "key = value is outside range": the boundary-validation message of style.md.
 template <class T>
 std::string describe(const char* key, T value, const char* range) {
