@@ -17,8 +17,7 @@ install(FILES "${PROJECT_BINARY_DIR}/libtether/generated/tether/version.hpp"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tether" COMPONENT tether_development)
 
 install(TARGETS tether_headers tether_analysis tether_core EXPORT tether-core-targets
-        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT tether_development
-        INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT tether_development)
 install(EXPORT tether-core-targets NAMESPACE tether:: DESTINATION "${TETHER_INSTALL_CMAKEDIR}"
         COMPONENT tether_development)
 set(TETHER_INSTALLED_COMPONENTS core analysis)
