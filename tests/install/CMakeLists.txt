@@ -9,3 +9,13 @@ add_test(NAME install_examples
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_examples.cmake)
 set_tests_properties(install_examples PROPERTIES LABELS fast TIMEOUT 600)
+
+# tether as a header-only user's subproject: configured without HDF5 and OpenMP, no flag
+# passed on (subproject.cmake). Configure only, about 10 s.
+add_test(NAME subproject_header_only
+         COMMAND ${CMAKE_COMMAND}
+                 -DTETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/subproject
+                 -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/subproject.cmake)
+set_tests_properties(subproject_header_only PROPERTIES LABELS fast TIMEOUT 600)
