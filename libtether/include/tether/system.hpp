@@ -41,7 +41,10 @@
 //   (Lyapunov spectra, periodic-orbit monodromies) and by equilibria's Newton and
 //   linearisation instead of central differences of step ε^(1/3) max(|x_i|, scale)
 //   (analysis/jacobian.hpp): exact rather than O(h²) and cheaper for large n. It must agree
-//   with the operator (the tests check each model's against the finite difference).
+//   with the operator (the tests check each model's against finite differences).
+// - jacobian_product(x, t, V, JV) (HasJacobianProduct): JV = ∂f/∂x V for an n×k block V
+//   without forming J; JV arrives sized n×k. The tangent flow prefers it to jacobian, so a
+//   large sparse system (the full model: O(n k)) pays only for the directions it carries.
 // - section(x, t) -> double (HasSection): the overloads that take no section argument
 //   (poincare_section, orbit_diagram, periodic_orbit, continue_periodic_orbit) use its
 //   upward zero crossings, refined by Brent's method on the dense output. It must be smooth
