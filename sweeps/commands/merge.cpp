@@ -1,7 +1,8 @@
-// `tether merge OUT.h5 SHARD.h5 ...`: joins the shard files of one sweep (--shard K/N) into
+// `tether merge [-o] OUT.h5 SHARD.h5 ...`: joins the shard files of one sweep (--shard K/N) into
 // the file the unsharded run would have written (same datasets, bit for bit).
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -27,25 +28,36 @@ sweep::Shard shard_of(const std::string& path, const std::string& text) {
 
 int merge(int argc, const char* const* argv) {
   std::vector<std::string> files;
+  std::string output;  // from -o; else the first file
   bool force = false, quiet = false;
   std::string text;
   for (int i = 0; i < argc; ++i) text += (i ? " " : "") + std::string(argv[i]);
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::cout << "tether merge OUT.h5 SHARD1.h5 SHARD2.h5 ... [--force] [--quiet]\n"
+      std::cout << "tether merge -o OUT.h5 SHARD1.h5 SHARD2.h5 ... [--force] [--quiet]\n"
+                   "tether merge OUT.h5 SHARD1.h5 SHARD2.h5 ... [--force] [--quiet]\n"
                    "  Joins the files of `tether bifurcation --shard K/N` (all K of one N, same case and grid)\n"
                    "  into OUT.h5, identical in its datasets to the unsharded sweep.\n";
       return 0;
     }
-    if (a == "--force") force = true;
+    const bool takes_output = a == "-o" || a == "--output";
+    if (takes_output || a.rfind("--output=", 0) == 0 || (a.rfind("-o", 0) == 0 && a.size() > 2)) {
+      if (!output.empty()) throw cli::UsageError("the output is given twice (tether merge --help)");
+      if (takes_output && i + 1 >= argc) throw cli::UsageError(a + " needs a file name (tether merge --help)");
+      output = takes_output ? argv[++i] : a.substr(a[1] == 'o' ? 2 : std::strlen("--output="));
+      if (output.empty()) throw cli::UsageError(a + " needs a file name (tether merge --help)");
+    } else if (a == "--force") force = true;
     else if (a == "--quiet" || a == "-q") quiet = true;
     else if (a.rfind("-", 0) == 0) throw cli::UsageError("unknown option '" + a + "' (tether merge --help)");
     else files.push_back(a);
   }
-  if (files.size() < 2) throw cli::UsageError("expected OUT.h5 and at least one shard file (tether merge --help)");
-  const std::string output = files.front();
-  files.erase(files.begin());
+  if (output.empty() && !files.empty()) {
+    output = files.front();
+    files.erase(files.begin());
+  }
+  if (output.empty() || files.empty())
+    throw cli::UsageError("expected -o OUT.h5 (or OUT.h5 first) and at least one shard file (tether merge --help)");
   for (const std::string& f : files) {
     if (!std::filesystem::exists(f)) throw OutputError("shard file " + f + " does not exist");
     if (std::filesystem::exists(output) && std::filesystem::equivalent(f, output))

@@ -207,6 +207,27 @@ TEST_CASE("merge refuses shards of different sweeps and duplicate or missing sha
   CHECK_FALSE(fs::exists(out));
 }
 
+TEST_CASE("merge takes -o OUT.h5 like every other command", "[sweeps][cli][merge]") {
+  const std::string s1 = temp_path("o1.h5"), s2 = temp_path("o2.h5"), positional = temp_path("o-positional.h5"),
+                    with_o = temp_path("o-option.h5"), with_equals = temp_path("o-equals.h5");
+  REQUIRE(bifurcation("--shard 1/2 --force -o " + s1).status == 0);
+  REQUIRE(bifurcation("--shard 2/2 --force -o " + s2).status == 0);
+  REQUIRE(shell(exe + " merge --force " + positional + " " + s1 + " " + s2).status == 0);
+  fs::remove(with_o);
+  const Run r = shell(exe + " merge " + s1 + " -o " + with_o + " " + s2);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Contains("-> " + with_o));
+  CHECK(identical(positional, with_o));
+  REQUIRE(shell(exe + " merge --force --output=" + with_equals + " " + s1 + " " + s2).status == 0);
+  CHECK(identical(positional, with_equals));
+  const Run twice = shell(exe + " merge -o " + with_o + " -o " + with_equals + " " + s1 + " " + s2);
+  CHECK(twice.status == 2);
+  CHECK_THAT(twice.output, Contains("the output is given twice"));
+  const Run no_shard = shell(exe + " merge -o " + with_o);
+  CHECK(no_shard.status == 2);
+  CHECK_THAT(no_shard.output, Contains("at least one shard file"));
+}
+
 TEST_CASE("a failing grid point is recorded with its reason and the sweep goes on", "[sweeps][cli]") {
   // S hangs 10 km below M: with M's perigee at 110 km it starts below the 100 km floor.
   const std::string out = temp_path("reentry.h5");
