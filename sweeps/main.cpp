@@ -1,9 +1,16 @@
 // The `tether` command line: git-style subcommands (architecture.md).
-// Exit status: 0 success, 1 a run that failed (integration), 2 bad input.
+// Exit status: 0 success; 1 a run that failed (integration, a write, a signal-free stop);
+// 2 an invalid request, refused before anything ran. Every error is one line,
+// "tether <command>: error: ...", and no exception escapes main.
+#include <H5Cpp.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "cli/command_line.hpp"
@@ -38,6 +45,36 @@ void usage(std::ostream& out) {
   tether::cli::print_keys(out, tether::Case{});
 }
 
+// The one error path: a single line on stderr, and the exit status.
+int fail(const char* command, const std::string& message, int status) {
+  std::string line = message;
+  for (char& ch : line)
+    if (ch == '\n') ch = ' ';
+  std::fprintf(stderr, "tether %s: error: %s\n", command, line.c_str());
+  return status;
+}
+
+int run_command(const Command& c, int argc, char** argv) {
+  const char* name = argv[1];
+  try {
+    return c.run(argc, argv);
+  } catch (const tether::CaseError& e) {
+    return fail(name, e.what(), 2);
+  } catch (const tether::cli::UsageError& e) {
+    return fail(name, e.what(), 2);
+  } catch (const tether::OutputError& e) {
+    return fail(name, e.what(), 2);
+  } catch (const H5::Exception& e) {  // not a std::exception in HDF5 1.10
+    return fail(name, tether::describe_hdf5_failure(e), 1);
+  } catch (const std::bad_alloc&) {
+    return fail(name, "out of memory", 1);
+  } catch (const std::exception& e) {  // WriteError, filesystem_error, CheckpointError, ...
+    return fail(name, e.what(), 1);
+  } catch (...) {
+    return fail(name, "unexpected error", 1);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -46,23 +83,18 @@ int main(int argc, char** argv) {
     usage(std::cout);
     return argc < 2 ? 2 : 0;
   }
+  tether::quiet_hdf5_errors();
+  // HDF5's C++ destructors report a failed close on std::cerr, a second report of the error
+  // that our one line already gives. Nothing of tether's writes to std::cerr.
+  std::cerr.rdbuf(nullptr);
   for (const Command& c : commands) {
     if (c.name != std::string(argv[1])) continue;
-    try {
-      return c.run(argc, argv);
-    } catch (const tether::CaseError& e) {
-      std::fprintf(stderr, "tether %s: error: %s\n", argv[1], e.what());
-      return 2;
-    } catch (const tether::cli::UsageError& e) {
-      std::fprintf(stderr, "tether %s: error: %s\n", argv[1], e.what());
-      return 2;
-    } catch (const tether::OutputError& e) {
-      std::fprintf(stderr, "tether %s: error: %s\n", argv[1], e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "tether %s: error: %s\n", argv[1], e.what());
-      return 1;
+    const int status = run_command(c, argc, argv);
+    if (tether::hdf5_failure_seen()) {  // skip HDF5's clean-up at exit (result_file.hpp)
+      std::fflush(nullptr);
+      std::_Exit(status);
     }
+    return status;
   }
   std::fprintf(stderr, "tether: error: unknown command '%s' (tether --help lists the commands)\n", argv[1]);
   return 2;

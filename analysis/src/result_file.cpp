@@ -1,10 +1,14 @@
 #include "tether/analysis/result_file.hpp"
 
 #include <H5DSpublic.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 
@@ -36,14 +40,120 @@ void put_attribute(Object& obj, const std::string& name, double value) {
   H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
   a.write(H5::PredType::NATIVE_DOUBLE, &value);
 }
+
+namespace fs = std::filesystem;
+
+// ---- HDF5 errors ------------------------------------------------------------------------
+
+std::string hdf5_os_reason;      // from the last failed HDF5 call whose stack named one
+bool hdf5_failed = false;        // an HDF5 call failed: open files may be half-written
+std::string unwritten_output;    // the final path of the last ResultFile destroyed uncommitted
+
+// HDF5's file drivers put the OS's reason into their message as "error message = '...'".
+herr_t find_os_reason(unsigned, const H5E_error2_t* e, void* found) {
+  const std::string desc = e->desc ? e->desc : "";
+  const std::string tag = "error message = '";
+  const std::size_t at = desc.find(tag);
+  if (at == std::string::npos) return 0;
+  const std::size_t end = desc.find('\'', at + tag.size());
+  *static_cast<std::string*>(found) = desc.substr(at + tag.size(), end - at - tag.size());
+  return 1;  // the innermost one is enough
+}
+
+herr_t record_error_stack(hid_t stack, void*) {
+  hdf5_failed = true;
+  std::string reason;
+  H5Ewalk2(stack, H5E_WALK_UPWARD, find_os_reason, &reason);
+  if (!reason.empty()) hdf5_os_reason = reason;
+  return 0;
+}
+
+// ---- temporaries ----------------------------------------------------------------------------
+
+// The temporary a signal must remove: a fixed buffer, since the handler may not allocate.
+char signal_temp[4096];
+volatile sig_atomic_t signal_temp_armed = 0;
+
+void remove_temp_and_die(int sig) {
+  if (signal_temp_armed) ::unlink(signal_temp);
+  ::raise(sig);  // the default action again (SA_RESETHAND): the exit status says which signal
+}
+
+void arm_signal_cleanup(const std::string& temp) {
+  signal_temp_armed = 0;
+  if (temp.size() >= sizeof signal_temp) return;
+  std::memcpy(signal_temp, temp.c_str(), temp.size() + 1);
+  signal_temp_armed = 1;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    sigaction(sig, nullptr, &old);
+    if (old.sa_handler != SIG_DFL) continue;  // e.g. the sweep driver's own graceful stop
+    struct sigaction sa {};
+    sa.sa_handler = remove_temp_and_die;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+    sigaction(sig, &sa, nullptr);
+  }
+}
+
+// Removes "<name>.tmp-<pid>" beside `path` for every pid that is no longer running: what a
+// kill -9 or a power cut left behind.
+void remove_stale_temporaries(const std::string& path) {
+  for (const auto& [file, pid] : numbered_siblings(path, ".tmp-")) {
+    std::error_code ec;
+    if (pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(file, ec);
+  }
+}
+
 }  // namespace
+
+void quiet_hdf5_errors() {
+  // No flush of open files at exit: a file whose writes failed would be closed again there.
+  // Every complete file has been closed by commit() by then.
+  H5dont_atexit();
+  H5::Exception::dontPrint();
+  H5Eset_auto2(H5E_DEFAULT, record_error_stack, nullptr);
+}
+
+std::string describe_hdf5_failure(const H5::Exception& e) {
+  std::string s = "HDF5: " + e.getDetailMsg();
+  if (!hdf5_os_reason.empty()) s += ": " + hdf5_os_reason;
+  if (!unwritten_output.empty()) s += "; " + unwritten_output + " was not written (its temporary was removed)";
+  return s;
+}
+
+bool hdf5_failure_seen() { return hdf5_failed; }
+
+std::vector<std::pair<std::string, long>> numbered_siblings(const std::string& path, const std::string& infix) {
+  const fs::path out(path);
+  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  const std::string prefix = out.filename().string() + infix;
+  std::vector<std::pair<std::string, long>> found;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    found.emplace_back(e.path().string(), std::stol(digits));
+  }
+  return found;
+}
 
 void check_output_path(const std::string& path, bool overwrite) {
   if (path.empty()) throw OutputError("output path is empty");
-  if (std::filesystem::exists(path) && !overwrite)
-    throw OutputError("output file " + path + " exists; pass --force to overwrite it");
-  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  if (!std::filesystem::is_directory(dir)) throw OutputError("output directory " + dir.string() + " does not exist");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw OutputError("cannot check output path " + path + ": " + ec.message());
+  if (fs::is_directory(st)) throw OutputError("output path " + path + " is a directory; give a file name");
+  if (fs::exists(st) && !fs::is_regular_file(st))
+    throw OutputError("output path " + path + " exists and is not a regular file");
+  if (fs::exists(st) && !overwrite) throw OutputError("output file " + path + " exists; pass --force to overwrite it");
+  const fs::path dir = fs::absolute(path, ec).parent_path();
+  if (ec || !fs::is_directory(dir)) throw OutputError("output directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw OutputError("output directory " + dir.string() + " is not writable: " + std::strerror(errno));
 }
 
 SeriesWriter::SeriesWriter(H5::DataSet dataset, hsize_t columns, hsize_t buffer_rows)
@@ -87,31 +197,71 @@ void SeriesWriter::flush() {
 namespace {
 std::string checked_temp_path(const std::string& path, bool overwrite) {
   check_output_path(path, overwrite);
-  return path + ".tmp-" + std::to_string(::getpid());
+  remove_stale_temporaries(path);
+  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  unwritten_output.clear();
+  arm_signal_cleanup(temp);
+  return temp;
 }
+
+// The temporary, created; if that fails, nothing is left and the failure names the output.
+std::unique_ptr<H5::H5File> create_temporary(const std::string& temp, const std::string& path) {
+  try {
+    return std::make_unique<H5::H5File>(temp, H5F_ACC_TRUNC);
+  } catch (...) {
+    signal_temp_armed = 0;
+    std::remove(temp.c_str());
+    unwritten_output = path;
+    throw;
+  }
+}
+
 }  // namespace
 
 ResultFile::ResultFile(const std::string& path, bool overwrite)
-    : path_(path), temp_path_(checked_temp_path(path, overwrite)), file_(temp_path_, H5F_ACC_TRUNC) {}
+    : path_(path),
+      temp_path_(checked_temp_path(path, overwrite)),
+      overwrite_(overwrite),
+      file_(create_temporary(temp_path_, path_)) {}
 
 ResultFile::~ResultFile() {
+  signal_temp_armed = 0;
   if (committed_) return;
-  try {
-    file_.close();
-  } catch (...) {
+  if (hdf5_failed) {
+    (void)file_.release();  // closing again could crash HDF5; the process is about to report and exit
+  } else {
+    try {
+      file_->close();
+    } catch (...) {
+    }
   }
   std::remove(temp_path_.c_str());
+  unwritten_output = path_;
 }
 
 void ResultFile::commit() {
-  file_.flush(H5F_SCOPE_GLOBAL);
-  file_.close();
-  std::filesystem::rename(temp_path_, path_);
+  file_->flush(H5F_SCOPE_GLOBAL);
+  file_->close();
+  if (overwrite_) {
+    if (::rename(temp_path_.c_str(), path_.c_str()) != 0)
+      throw WriteError("cannot rename " + temp_path_ + " to " + path_ + ": " + std::strerror(errno));
+  } else if (::renameat2(AT_FDCWD, temp_path_.c_str(), AT_FDCWD, path_.c_str(), RENAME_NOREPLACE) != 0) {
+    int err = errno;
+    if (err == EINVAL || err == ENOSYS) {  // a file system without RENAME_NOREPLACE: link() also refuses
+      err = ::link(temp_path_.c_str(), path_.c_str()) == 0 ? 0 : errno;
+      if (err == 0) ::unlink(temp_path_.c_str());
+    }
+    if (err == EEXIST)
+      throw WriteError("output file " + path_ + " appeared during the run and was not replaced (pass --force to "
+                       "overwrite it); this run's result was discarded");
+    if (err != 0) throw WriteError("cannot rename " + temp_path_ + " to " + path_ + ": " + std::strerror(err));
+  }
   committed_ = true;
+  signal_temp_armed = 0;
 }
 
 void ResultFile::write_provenance(const Provenance& p) {
-  H5::Group root = file_.openGroup("/");
+  H5::Group root = file_->openGroup("/");
   put_attribute(root, "software", std::string("tether"));
   put_attribute(root, "version", std::string(version));
   put_attribute(root, "git_commit", std::string(git_commit));
@@ -121,7 +271,7 @@ void ResultFile::write_provenance(const Provenance& p) {
 }
 
 void ResultFile::write_parameters(const Case& c) {
-  H5::Group g = file_.createGroup("/parameters");
+  H5::Group g = file_->createGroup("/parameters");
   for (const KeySpec& k : case_keys()) {
     const std::string value = k.get(c);
     if (k.kind == KeySpec::Kind::real || k.kind == KeySpec::Kind::integer)
@@ -134,11 +284,11 @@ void ResultFile::write_parameters(const Case& c) {
 
 template <class Value>
 void ResultFile::put_object_attribute(const std::string& object, const std::string& name, const Value& value) {
-  if (object != "/" && file_.childObjType(object) == H5O_TYPE_DATASET) {
-    H5::DataSet d = file_.openDataSet(object);
+  if (object != "/" && file_->childObjType(object) == H5O_TYPE_DATASET) {
+    H5::DataSet d = file_->openDataSet(object);
     put_attribute(d, name, value);
   } else {
-    H5::Group g = file_.openGroup(object);
+    H5::Group g = file_->openGroup(object);
     put_attribute(g, name, value);
   }
 }
@@ -156,7 +306,7 @@ void ResultFile::group_for(const std::string& dataset_path) {
   std::size_t pos = 0;
   while ((pos = dataset_path.find('/', pos + 1)) != std::string::npos) {
     const std::string group = dataset_path.substr(0, pos);
-    if (!file_.nameExists(group)) file_.createGroup(group);
+    if (!file_->nameExists(group)) file_->createGroup(group);
   }
 }
 
@@ -166,7 +316,7 @@ void ResultFile::describe(H5::DataSet& ds, const std::string& units, const std::
 }
 
 void ResultFile::attach(H5::DataSet& ds, const std::string& scale_path, unsigned index) {
-  H5::DataSet scale = file_.openDataSet(scale_path);
+  H5::DataSet scale = file_->openDataSet(scale_path);
   if (H5DSattach_scale(ds.getId(), scale.getId(), index) < 0)
     throw OutputError("cannot attach dimension scale " + scale_path);
 }
@@ -175,7 +325,7 @@ void ResultFile::write_coordinate(const std::string& path, const std::vector<dou
                                   const std::string& long_name) {
   group_for(path);
   const hsize_t n = values.size();
-  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
   if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
   describe(ds, units, long_name);
   H5DSset_scale(ds.getId(), path.substr(path.rfind('/') + 1).c_str());
@@ -185,7 +335,7 @@ void ResultFile::write_vector(const std::string& path, const std::vector<double>
                               const std::string& long_name, const std::string& dim) {
   group_for(path);
   const hsize_t n = values.size();
-  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
   if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
   describe(ds, units, long_name);
   attach(ds, dim, 0);
@@ -195,7 +345,7 @@ void ResultFile::write_matrix(const std::string& path, const Eigen::MatrixXd& va
                               const std::string& long_name, const std::string& dim0, const std::string& dim1) {
   group_for(path);
   const hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
-  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major = values;
   if (values.size()) ds.write(row_major.data(), H5::PredType::NATIVE_DOUBLE);
   describe(ds, units, long_name);
@@ -207,7 +357,7 @@ void ResultFile::write_ints(const std::string& path, const std::vector<int>& val
                             const std::string& dim) {
   group_for(path);
   const hsize_t n = values.size();
-  H5::DataSet ds = file_.createDataSet(path, H5::PredType::NATIVE_INT, H5::DataSpace(1, &n));
+  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_INT, H5::DataSpace(1, &n));
   if (n) ds.write(values.data(), H5::PredType::NATIVE_INT);
   describe(ds, "", long_name);
   attach(ds, dim, 0);
@@ -219,7 +369,7 @@ void ResultFile::write_strings(const std::string& path, const std::vector<std::s
   const hsize_t n = values.size();
   std::vector<const char*> pointers;
   for (const std::string& s : values) pointers.push_back(s.c_str());
-  H5::DataSet ds = file_.createDataSet(path, string_type(), H5::DataSpace(1, &n));
+  H5::DataSet ds = file_->createDataSet(path, string_type(), H5::DataSpace(1, &n));
   if (n) ds.write(pointers.data(), string_type());
   describe(ds, "", long_name);
   attach(ds, dim, 0);
@@ -232,7 +382,7 @@ H5::DataSet ResultFile::create_growing(const std::string& path, hsize_t columns)
   const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(default_buffer_rows, 65536 / columns)), columns};
   H5::DSetCreatPropList props;
   props.setChunk(rank, chunk);
-  return file_.createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, dims, max_dims), props);
+  return file_->createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, dims, max_dims), props);
 }
 
 SeriesWriter ResultFile::coordinate_series(const std::string& path, const std::string& units,

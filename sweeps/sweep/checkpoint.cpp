@@ -221,21 +221,10 @@ std::string checkpoint_path(const std::string& output, int rank) {
 }
 
 std::vector<std::string> checkpoint_files(const std::string& output) {
-  namespace fs = std::filesystem;
   std::vector<std::string> files;
-  const fs::path out(output);
-  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const std::string stem = out.filename().string() + ".checkpoint";
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name == stem) {
-      files.push_back(checkpoint_path(output, 0));
-    } else if (name.size() > stem.size() + 1 && name.compare(0, stem.size() + 1, stem + ".") == 0 &&
-               name.find_first_not_of("0123456789", stem.size() + 1) == std::string::npos) {
-      files.push_back(checkpoint_path(output, std::stoi(name.substr(stem.size() + 1))));
-    }
-  }
+  if (std::filesystem::exists(checkpoint_path(output, 0))) files.push_back(checkpoint_path(output, 0));
+  for (const auto& [file, rank] : numbered_siblings(output, ".checkpoint."))
+    files.push_back(checkpoint_path(output, static_cast<int>(rank)));
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -247,7 +236,7 @@ void write_all(int fd, const std::string& bytes, const std::string& path) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw CheckpointError("cannot write checkpoint " + path + ": " + std::strerror(errno));
+      throw WriteError("cannot write checkpoint " + path + ": " + std::strerror(errno));  // e.g. a full disk
     }
     done += static_cast<std::size_t>(n);
   }
@@ -259,11 +248,17 @@ CheckpointWriter::CheckpointWriter(const std::string& path, const CheckpointHead
   if (keep_bytes > 0) {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd_ < 0 || ::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
-      throw CheckpointError("cannot reopen checkpoint " + path + ": " + std::strerror(errno));
+      throw WriteError("cannot reopen checkpoint " + path + ": " + std::strerror(errno));
   } else {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw CheckpointError("cannot create checkpoint " + path + ": " + std::strerror(errno));
-    write_all(fd_, header.text(), path_);
+    if (fd_ < 0) throw WriteError("cannot create checkpoint " + path + ": " + std::strerror(errno));
+    try {
+      write_all(fd_, header.text(), path_);
+    } catch (...) {  // nothing in it yet: leave nothing behind
+      ::close(fd_);
+      ::unlink(path.c_str());
+      throw;
+    }
   }
 }
 

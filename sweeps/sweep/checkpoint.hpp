@@ -72,7 +72,9 @@ std::vector<std::string> checkpoint_files(const std::string& output);
 std::string checkpoint_path(const std::string& output, int rank);
 
 // Appends records; each append() is one write(2) of the whole frame, so a kill leaves at
-// most one partial frame at the end. Not thread-safe: callers serialise appends.
+// most one partial frame at the end. Not thread-safe: callers serialise appends. A failed
+// write (a full disk) throws WriteError (exit status 1); a header that cannot be written
+// leaves no file.
 class CheckpointWriter {
  public:
   // Creates the file with its header, or (keep_bytes > 0) reopens it and cuts it to

@@ -53,7 +53,13 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-bool stopping() { return stop_signal.load(std::memory_order_relaxed) != 0; }
+// A checkpoint write that failed (a full disk): it stops every worker as a signal does, but
+// the run then ends as a failed run, not as an interrupted one.
+std::atomic<bool> write_failed{false};
+std::mutex write_failure_lock;
+std::string write_failure;
+
+bool stopping() { return stop_signal.load(std::memory_order_relaxed) != 0 || write_failed.load(std::memory_order_relaxed); }
 
 // The model, made interruptible: once a signal has arrived the next RHS call throws
 // std::domain_error, which the integrator turns into an IntegrationError, so points in
@@ -346,8 +352,8 @@ void run_units(const std::vector<Unit>& units, Work& w, int threads) {
     try {
       run_unit<Model>(units[static_cast<std::size_t>(u)], w);
     } catch (const std::exception& e) {  // a checkpoint write failed: stop everyone
-      std::fprintf(stderr, "tether bifurcation: error: %s\n", e.what());
-      stop_signal.store(SIGTERM);
+      const std::lock_guard<std::mutex> guard(write_failure_lock);
+      if (!write_failed.exchange(true)) write_failure = e.what();
     }
   }
 }
@@ -430,6 +436,11 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   progress.finish();
   writer.sync();
 
+  if (mpi.max(write_failed.load() ? 1 : 0) != 0) {
+    const std::string why = write_failed.load() ? write_failure : "another rank's checkpoint write failed";
+    throw WriteError(why + "; the " + std::to_string(fresh.size()) + " points computed before it are kept in " +
+                     writer.path() + ": free some space and run the same command with --resume to finish");
+  }
   const int sig = mpi.max(stop_signal.load());
   if (sig != 0) {  // said even with --quiet: it is why the run ended
     std::fprintf(stderr,

@@ -8,32 +8,60 @@
 //   scales, so xarray.open_dataset(f, engine="h5netcdf", group=...) opens it directly.
 // - Atomic: everything is written to "<path>.tmp-<pid>" and renamed to <path> by
 //   commit(). A ResultFile destroyed without commit() removes its temporary, so a crash
-//   or an error never leaves a truncated file under the final name.
+//   or an error never leaves a truncated file under the final name; SIGINT, SIGTERM and
+//   SIGHUP remove it too, and temporaries of processes that are gone (kill -9) are removed
+//   when the next run opens the same output. Without `overwrite`, commit() refuses to
+//   replace a file that appeared under the final name during the run.
 #include <H5Cpp.h>
 
 #include <Eigen/Core>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tether/case.hpp"
 
 namespace tether {
 
+// A request whose output cannot be written, found before anything ran (exit status 2).
 class OutputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// A write that failed while or after the run (exit status 1): no file under the final name.
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Turns HDF5's automatic error-stack printing off (H5::Exception::dontPrint) and keeps,
+// instead, the operating system's reason from the stack of the last failed HDF5 call.
+void quiet_hdf5_errors();
+// One line for an HDF5 exception: its detail message, the OS's reason when the stack had one
+// (e.g. "No space left on device"), and which output was therefore not written.
+std::string describe_hdf5_failure(const H5::Exception& e);
+// Whether an HDF5 call has failed in this process. A file whose writes failed is left open
+// (closing it again crashes HDF5 1.10), and so is the library's clean-up at exit: such a
+// process must end with std::_Exit after flushing its own output.
+bool hdf5_failure_seen();
 
 struct Provenance {
   std::string command_line;
   std::string model;
 };
 
-// Throws OutputError when `path` exists and overwriting was not asked for. Call it before
-// any computation so that a long run never ends in a refused write.
+// Throws OutputError when `path` exists and overwriting was not asked for, when it is a
+// directory or not a regular file (even with `overwrite`), or when its directory is missing
+// or not writable (with the OS's reason). Call it before any computation so that a long run
+// never ends in a refused write.
 void check_output_path(const std::string& path, bool overwrite);
+
+// The files beside `path` named "<its file name><infix><digits>", with their numbers: the
+// temporaries "<out>.tmp-<pid>" and the checkpoints "<out>.checkpoint.<rank>".
+std::vector<std::pair<std::string, long>> numbered_siblings(const std::string& path, const std::string& infix);
 
 // A 1-D or 2-D dataset that grows along its first dimension, written in chunks so a long
 // time series is never held whole in memory.
@@ -88,9 +116,11 @@ class ResultFile {
   SeriesWriter matrix_series(const std::string& path, const std::string& units, const std::string& long_name,
                              const std::string& dim0, const std::string& dim1, hsize_t columns);
 
-  H5::H5File& file() { return file_; }
+  H5::H5File& file() { return *file_; }
   const std::string& path() const { return path_; }
-  void commit();  // flushes, closes and renames the temporary to the final path
+  // Flushes, closes and renames the temporary to the final path; without `overwrite` the
+  // rename refuses to replace a file that appeared there meanwhile (WriteError).
+  void commit();
 
  private:
   void group_for(const std::string& dataset_path);
@@ -102,7 +132,10 @@ class ResultFile {
 
   std::string path_;
   std::string temp_path_;
-  H5::H5File file_;
+  bool overwrite_;
+  // Held by pointer so that a file whose writes failed is never closed again: a second
+  // H5Fclose of a file whose close failed crashes HDF5 1.10.
+  std::unique_ptr<H5::H5File> file_;
   bool committed_ = false;
 };
 
