@@ -32,7 +32,9 @@ class Writer {
   }
   void put(const std::vector<double>& v) {
     put(static_cast<std::uint32_t>(v.size()));
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    // An empty vector's data() may be null, and memcpy from null is undefined even for 0 bytes
+    // (a failed grid point has no final state).
+    if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
   void put(const std::string& s) {
     put(static_cast<std::uint32_t>(s.size()));
@@ -58,7 +60,7 @@ class Reader {
     get(n);
     need(std::size_t{n} * sizeof(double));
     v.resize(n);
-    std::memcpy(v.data(), p_, std::size_t{n} * sizeof(double));
+    if (n > 0) std::memcpy(v.data(), p_, std::size_t{n} * sizeof(double));
     p_ += std::size_t{n} * sizeof(double);
   }
   void get(std::string& s) {

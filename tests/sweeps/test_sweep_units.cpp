@@ -134,6 +134,24 @@ TEST_CASE("checkpoint records round-trip bit for bit and truncation or corruptio
   CHECK_THROWS_WITH(decode_records(flipped, offset, truncated, "test"), Contains("corrupt") && Contains("checksum"));
 }
 
+// A failed point has no final state (and a point without samples no series): encoding and
+// decoding empty vectors must not memcpy from their null data() (UBSan under the asan preset).
+TEST_CASE("a failed point with an empty final state round-trips through the checkpoint", "[sweeps][checkpoint]") {
+  PointRecord failed = sample_record(5);
+  failed.status = 1;
+  failed.final_state.clear();
+  failed.final_state.shrink_to_fit();
+  REQUIRE(failed.final_state.data() == nullptr);
+  const std::string bytes = encode_record(failed);
+  std::size_t offset = 0;
+  bool truncated = true;
+  const std::vector<PointRecord> back = decode_records(bytes, offset, truncated, "test");
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].final_state.empty());
+  CHECK(back[0].status == 1);
+  CHECK(back[0].message == failed.message);
+}
+
 TEST_CASE("a checkpoint file is checked against the case and grid in its header", "[sweeps][checkpoint]") {
   const std::string path = temp_path("units.checkpoint");
   const CheckpointHeader header{0x1234u, 10, 3};
