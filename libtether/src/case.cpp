@@ -1,6 +1,7 @@
 #include "tether/case.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <type_traits>
@@ -38,8 +39,8 @@ KeySpec make_key(const char* section, const char* name, const char* unit, const 
   k.kind = kind;
   k.min = min;
   k.max = max;
-  k.min_open = min_open;
-  k.max_open = max_open;
+  k.min_open = min_open || std::isinf(min);  // values are finite: an infinite bound is open
+  k.max_open = max_open || std::isinf(max);
   k.get = [sec, member](const Case& c) -> std::string {
     const T& v = c.*sec.*member;
     if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
@@ -49,7 +50,7 @@ KeySpec make_key(const char* section, const char* name, const char* unit, const 
   };
   k.assign = [sec, member](Case& c, const std::string& word) {
     T& v = c.*sec.*member;
-    if constexpr (std::is_same_v<T, bool>) v = (word == "true" || word == "1" || word == "yes" || word == "on");
+    if constexpr (std::is_same_v<T, bool>) v = word == "true";
     else if constexpr (std::is_same_v<T, int>) v = static_cast<int>(std::strtod(word.c_str(), nullptr));  // "1e3" too
     else if constexpr (std::is_same_v<T, double>) v = std::strtod(word.c_str(), nullptr);
     else v = word;
@@ -202,14 +203,6 @@ std::vector<KeySpec> build_keys() {
   };
 }
 
-bool parse_number(const std::string& text, double& out) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  out = std::strtod(begin, &end);
-  if (end == begin) return false;
-  while (*end == ' ' || *end == '\t') ++end;
-  return *end == '\0';
-}
 
 bool in_range(const KeySpec& k, double v) {
   const bool lo = k.min_open ? v > k.min : v >= k.min;
@@ -221,7 +214,29 @@ bool in_range(const KeySpec& k, double v) {
   throw CaseError(k.full_name() + " = " + value + " is not allowed: expected " + allowed);
 }
 
+// The part of a value that is compared: booleans in any case ("TRUE", "Yes").
+std::string lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
 }  // namespace
+
+bool parse_real(const std::string& text, double& out) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  out = std::strtod(begin, &end);
+  if (end == begin || text.find('\0') != std::string::npos) return false;
+  while (*end == ' ' || *end == '\t') ++end;
+  return *end == '\0' && std::isfinite(out);
+}
+
+bool parse_integer(const std::string& text, long long& out) {
+  double v = 0.0;
+  if (!parse_real(text, v) || v != std::floor(v) || std::abs(v) > 9007199254740992.0) return false;
+  out = static_cast<long long>(v);
+  return true;
+}
 
 std::string KeySpec::range_text() const {
   switch (kind) {
@@ -259,12 +274,14 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
   const KeySpec* k = find_key(full_name);
   if (!k) throw CaseError("unknown key '" + full_name + "' (tether --help lists every key)");
   switch (k->kind) {
-    case KeySpec::Kind::boolean:
-      if (value != "true" && value != "false" && value != "1" && value != "0" && value != "yes" && value != "no" &&
-          value != "on" && value != "off")
+    case KeySpec::Kind::boolean: {
+      const std::string word = lower(value);
+      if (word != "true" && word != "false" && word != "1" && word != "0" && word != "yes" && word != "no" &&
+          word != "on" && word != "off")
         reject(*k, value, k->range_text());
-      k->assign(c, (value == "true" || value == "1" || value == "yes" || value == "on") ? "true" : "false");
+      k->assign(c, (word == "true" || word == "1" || word == "yes" || word == "on") ? "true" : "false");
       return;
+    }
     case KeySpec::Kind::choice:
       if (k->choices.empty()) {
         const KeySpec* target = find_key(value);
@@ -280,7 +297,7 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
         for (std::size_t begin = 0; begin <= value.size();) {
           const std::size_t end = std::min(value.find(',', begin), value.size());
           double v = 0.0;
-          if (!parse_number(value.substr(begin, end - begin), v) || !std::isfinite(v))
+          if (!parse_real(value.substr(begin, end - begin), v))
             reject(*k, value, k->range_text());
           begin = end + 1;
         }
@@ -291,9 +308,10 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
     case KeySpec::Kind::integer:
     case KeySpec::Kind::real: {
       double v = 0.0;
-      if (!parse_number(value, v) || std::isnan(v)) reject(*k, value, k->range_text());
-      if (k->kind == KeySpec::Kind::integer && v != std::floor(v)) reject(*k, value, k->range_text());
-      if (!in_range(*k, v)) reject(*k, value, k->range_text());
+      long long whole = 0;
+      if (!parse_real(value, v) || (k->kind == KeySpec::Kind::integer && !parse_integer(value, whole)) ||
+          !in_range(*k, v))
+        reject(*k, value, k->range_text());
       k->assign(c, value);
       return;
     }
@@ -305,7 +323,7 @@ void validate(const Case& c) {
     if (k.kind != KeySpec::Kind::real && k.kind != KeySpec::Kind::integer) continue;
     const std::string text = k.get(c);
     const double v = std::strtod(text.c_str(), nullptr);
-    if (std::isnan(v) || !in_range(k, v)) reject(k, text, k.range_text());
+    if (!std::isfinite(v) || !in_range(k, v)) reject(k, text, k.range_text());
   }
   if (c.output.interval > c.output.duration)
     throw CaseError("output.interval = " + format_number(c.output.interval) +

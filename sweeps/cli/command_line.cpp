@@ -1,10 +1,16 @@
 #include "command_line.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <boost/program_options.hpp>
-#include <filesystem>
-#include <fstream>
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <iomanip>
 #include <ostream>
+#include <sstream>
 
 namespace tether::cli {
 
@@ -92,9 +98,7 @@ CommandLine parse(int argc, const char* const* argv, const std::vector<ExtraFlag
   const std::vector<std::string> from_command_line = apply(parsed, cl.config, {}, " (command line)");
   if (vm.count("case-file")) {
     cl.case_file = vm["case-file"].as<std::string>();
-    std::ifstream in(cl.case_file);
-    if (!std::filesystem::is_regular_file(cl.case_file) || !in)
-      throw UsageError("case file " + cl.case_file + " does not exist or cannot be read");
+    std::istringstream in(read_case_file(cl.case_file));
     try {
       apply(po::parse_config_file(in, case_options(), false), cl.config, from_command_line,
             " (in " + cl.case_file + ")");
@@ -120,6 +124,57 @@ void print_keys(std::ostream& out, const Case& defaults) {
         << "     " << std::setw(34) << "" << "unit " << k.unit << ", default " << k.get(defaults) << ", "
         << k.range_text() << "\n";
   }
+}
+
+std::string read_case_file(const std::string& path) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then tells what it is.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw UsageError("case file " + path + " does not exist or cannot be read: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw UsageError("case file " + path + " is not a regular file (a FIFO, a directory or a device)");
+  }
+  std::string text;
+  char buf[65536];
+  ssize_t n = 0;
+  while ((n = ::read(fd, buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR))
+    if (n > 0) text.append(buf, static_cast<std::size_t>(n));
+  const int read_errno = errno;
+  ::close(fd);
+  if (n < 0) throw UsageError("case file " + path + " cannot be read: " + std::strerror(read_errno));
+  const std::size_t nul = text.find('\0');
+  if (nul != std::string::npos)
+    throw UsageError("case file " + path + " holds a NUL byte at offset " + std::to_string(nul) +
+                     "; a case file is text");
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // UTF-8 byte-order mark
+  // "[ orbit ]" -> "[orbit]": blanks inside a section header are not part of its name.
+  std::istringstream lines(text);
+  std::string out, line;
+  while (std::getline(lines, line)) {
+    const std::size_t open = line.find_first_not_of(" \t"), close = line.find_last_not_of(" \t\r");
+    if (open != std::string::npos && line[open] == '[' && line[close] == ']' && close > open) {
+      const std::string inner = line.substr(open + 1, close - open - 1);
+      const std::size_t a = inner.find_first_not_of(" \t"), b = inner.find_last_not_of(" \t");
+      line = "[" + (a == std::string::npos ? std::string() : inner.substr(a, b - a + 1)) + "]";
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+long long integer_option(const std::string& what, const std::string& text, long long min, long long max) {
+  long long v = 0;
+  if (!parse_integer(text, v) || v < min || v > max)
+    throw UsageError(what + " = " + text + " is not allowed: expected an integer in [" + std::to_string(min) + ", " +
+                     std::to_string(max) + "]");
+  return v;
+}
+
+double real_option(const std::string& what, const std::string& text) {
+  double v = 0.0;
+  if (!parse_real(text, v)) throw UsageError(what + " = " + text + " is not allowed: expected a finite number");
+  return v;
 }
 
 std::string extra_value(const CommandLine& cl, const std::string& name, const std::string& fallback) {

@@ -1,6 +1,4 @@
 // `tether bifurcation`: the orbit diagram over a grid of one case key (sweep/driver.hpp).
-#include <cstdlib>
-#include <cstring>
 #include <iostream>
 
 #include "../sweep/driver.hpp"
@@ -64,14 +62,8 @@ int bifurcation(int argc, const char* const* argv) {
     if (!output_given(argc, argv))
       req.output = "bifurcation-" + std::to_string(req.shard->index) + "-of-" + std::to_string(req.shard->count) + ".h5";
   }
-  if (cli::has_extra(cl, "threads")) {
-    const std::string t = cli::extra_value(cl, "threads", "");
-    char* end = nullptr;
-    const long v = std::strtol(t.c_str(), &end, 10);
-    if (t.empty() || *end != '\0' || v < 1 || v > 4096)
-      throw cli::UsageError("--threads " + t + " is not allowed: expected an integer in [1, 4096]");
-    req.threads = static_cast<int>(v);
-  }
+  if (cli::has_extra(cl, "threads"))
+    req.threads = static_cast<int>(cli::integer_option("--threads", cli::extra_value(cl, "threads", ""), 1, 4096));
   return sweep::run_sweep(req);
 }
 

@@ -59,16 +59,9 @@ Sweep parse_sweep(const std::string& text) {
   const KeySpec* k = find_key(s.key);
   if (!k || (k->kind != KeySpec::Kind::real && k->kind != KeySpec::Kind::integer))
     throw CaseError("--sweep key '" + s.key + "' is not a real or integer case key (tether --help lists them)");
-  double from = 0, to = 0;
-  long count = 0;
-  try {
-    from = std::stod(text.substr(eq + 1, c1 - eq - 1));
-    to = std::stod(text.substr(c1 + 1, c2 - c1 - 1));
-    count = std::stol(text.substr(c2 + 1));
-  } catch (const std::exception&) {
-    throw cli::UsageError("--sweep = " + text + " is not of the form section.key=FROM:TO:COUNT");
-  }
-  if (count < 1 || count > 10000) throw CaseError("--sweep COUNT = " + std::to_string(count) + " is outside [1, 10000]");
+  const double from = cli::real_option("--sweep FROM", text.substr(eq + 1, c1 - eq - 1));
+  const double to = cli::real_option("--sweep TO", text.substr(c1 + 1, c2 - c1 - 1));
+  const long count = static_cast<long>(cli::integer_option("--sweep COUNT", text.substr(c2 + 1), 1, 10000));
   for (long i = 0; i < count; ++i)
     s.values.push_back(count == 1 ? from : from + (to - from) * static_cast<double>(i) / static_cast<double>(count - 1));
   return s;
@@ -335,16 +328,8 @@ int equilibria(int argc, const char* const* argv) {
   }
   Sweep sweep;
   if (cli::has_extra(cl, "sweep")) sweep = parse_sweep(cli::extra_value(cl, "sweep", ""));
-  int seeds = 16;
-  if (cli::has_extra(cl, "seeds")) {
-    const std::string s = cli::extra_value(cl, "seeds", "16");
-    try {
-      seeds = std::stoi(s);
-    } catch (const std::exception&) {
-      seeds = 0;
-    }
-    if (seeds < 4 || seeds > 1000) throw CaseError("--seeds = " + s + " is outside [4, 1000]");
-  }
+  const int seeds =
+      static_cast<int>(cli::integer_option("--seeds", cli::extra_value(cl, "seeds", "16"), 4, 1000));
   const bool all_modes = cli::has_extra(cl, "all-modes");
   check_output_path(cl.output, cl.force);
 

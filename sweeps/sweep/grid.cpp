@@ -75,16 +75,12 @@ Shard parse_shard(const std::string& text) {
   };
   const std::size_t slash = text.find('/');
   if (slash == std::string::npos) throw bad();
-  char* end = nullptr;
-  const std::string k = text.substr(0, slash), n = text.substr(slash + 1);
+  long long k = 0, n = 0;
+  if (!parse_integer(text.substr(0, slash), k) || !parse_integer(text.substr(slash + 1), n)) throw bad();
+  if (n < 1 || k < 1 || k > n || n > 1000000) throw bad();
   Shard s;
-  const long kv = std::strtol(k.c_str(), &end, 10);
-  if (k.empty() || *end != '\0') throw bad();
-  const long nv = std::strtol(n.c_str(), &end, 10);
-  if (n.empty() || *end != '\0') throw bad();
-  if (nv < 1 || kv < 1 || kv > nv || nv > 1000000) throw bad();
-  s.index = static_cast<int>(kv);
-  s.count = static_cast<int>(nv);
+  s.index = static_cast<int>(k);
+  s.count = static_cast<int>(n);
   return s;
 }
 

@@ -1,5 +1,6 @@
 // The `tether` command line as a user meets it: exit statuses, error messages, output files.
 #include <H5Cpp.h>
+#include <sys/stat.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -30,7 +31,7 @@ TEST_CASE("bad input exits 2, names key, value and range, and writes nothing", "
       {"--orbit.eccentricity=1", "orbit.eccentricity = 1 is not allowed: expected a number in [0, 1)"},
       {"--orbit.eccentricity=1.5", "orbit.eccentricity = 1.5 is not allowed: expected a number in [0, 1)"},
       {"--model.nodes=0", "model.nodes = 0 is not allowed: expected an integer in [1, 1000]"},
-      {"--satellites.sub_mass=-1", "satellites.sub_mass = -1 is not allowed: expected a number in (0, inf]"},
+      {"--satellites.sub_mass=-1", "satellites.sub_mass = -1 is not allowed: expected a number in (0, inf)"},
       {"--tether.length=nan", "tether.length = nan is not allowed"},
       {"--orbit.perigee_altitude=90e3", "orbit.perigee_altitude = 90e3 is not allowed: expected a number in [100000,"},
       {"--orbit.colour=blue", "unknown key or option '--orbit.colour'"},
@@ -113,4 +114,69 @@ TEST_CASE("a key repeated on the command line is refused; in a case file the las
   double duration = 0.0;
   file.openGroup("/parameters").openAttribute("output.duration").read(H5::PredType::NATIVE_DOUBLE, &duration);
   CHECK(duration == 20.0);
+}
+
+TEST_CASE("numbers in every option are parsed whole and checked, and nothing is written", "[cli]") {
+  struct Case {
+    const char* arguments;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"equilibria --model.type=reduced --sweep orbit.perigee_altitude=2e5x:3e5:2",
+       "--sweep FROM = 2e5x is not allowed: expected a finite number"},
+      {"equilibria --model.type=reduced --sweep orbit.perigee_altitude=2e5:3e5:2.5",
+       "--sweep COUNT = 2.5 is not allowed: expected an integer in [1, 10000]"},
+      {"equilibria --model.type=reduced --seeds 10abc", "--seeds = 10abc is not allowed: expected an integer in [4, 1000]"},
+      {"bifurcation --model.type=reduced --threads 2.5", "--threads = 2.5 is not allowed: expected an integer in [1, 4096]"},
+      {"bifurcation --model.type=reduced --shard 1/2x", "--shard 1/2x is not allowed"},
+      {"simulate --satellites.sub_mass=1e400", "satellites.sub_mass = 1e400 is not allowed: expected a number in (0, inf)"},
+      {"simulate --satellites.mother_mass=inf", "satellites.mother_mass = inf is not allowed"},
+      {"lyapunov --analysis.lyapunov_time=inf", "analysis.lyapunov_time = inf is not allowed"},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = scratch("numbers.h5");
+    fs::remove(out);
+    const Result r = run(std::string(c.arguments) + " -o " + out.string());
+    INFO(c.arguments << " -> " << r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.find(c.expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("case files: a BOM, blanks inside brackets and booleans in any case are read, NUL bytes refused",
+          "[cli]") {
+  const fs::path ini = scratch("friendly.ini"), out = scratch("friendly.h5");
+  std::ofstream(ini) << "\xEF\xBB\xBF[ model ]\ntype = reduced\n[  output ]\nduration = 10\nfull_state = TRUE\n"
+                        "[environment]\nj2 = True\ndrag = yes\nsolar_pressure = 1\n";
+  const Result r = run("simulate " + ini.string() + " --force -q -o " + out.string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  H5::H5File file(out.string(), H5F_ACC_RDONLY);
+  H5::Group parameters = file.openGroup("/parameters");
+  for (const char* key : {"output.full_state", "environment.j2", "environment.drag", "environment.solar_pressure"})
+    CHECK(tether::testing::read_string_attribute(parameters, key) == "true");
+  CHECK(file.nameExists("/timeseries/state"));
+
+  const fs::path nul = scratch("nul.ini"), nul_out = scratch("nul.h5");
+  std::ofstream(nul, std::ios::binary) << std::string("[output]\nduration = 1\0 0\n", 24);
+  fs::remove(nul_out);
+  const Result refused = run("simulate " + nul.string() + " -o " + nul_out.string());
+  CHECK(refused.status == 2);
+  CHECK(refused.output.find("holds a NUL byte at offset 21") != std::string::npos);
+  CHECK_FALSE(fs::exists(nul_out));
+}
+
+TEST_CASE("a case file that is a FIFO or a directory is refused without opening it", "[cli]") {
+  const fs::path fifo = scratch("case.fifo"), out = scratch("fifo.h5");
+  fs::remove(fifo);
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  for (const fs::path& what : {fifo, fs::temp_directory_path()}) {
+    const Result r = run("simulate " + what.string() + " -o " + out.string());  // would block forever on open()
+    INFO(r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.find("case file " + what.string() + " is not a regular file") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  fs::remove(fifo);
 }

@@ -13,7 +13,7 @@ TEST_CASE("bad values are rejected with the key, the value and the range", "[cas
                     "model.nodes = 0 is not allowed: expected an integer in [1, 1000]");
   CHECK_THROWS_WITH(set_case_value(c, "model.nodes", "2.5"), Catch::Contains("model.nodes = 2.5"));
   CHECK_THROWS_WITH(set_case_value(c, "satellites.sub_mass", "-3"),
-                    "satellites.sub_mass = -3 is not allowed: expected a number in (0, inf]");
+                    "satellites.sub_mass = -3 is not allowed: expected a number in (0, inf)");
   CHECK_THROWS_WITH(set_case_value(c, "tether.length", "nan"), Catch::Contains("tether.length = nan"));
   CHECK_THROWS_WITH(set_case_value(c, "orbit.perigee_altitude", "99e3"),
                     Catch::Contains("orbit.perigee_altitude = 99e3") && Catch::Contains("[100000,"));
@@ -44,4 +44,43 @@ TEST_CASE("inconsistent cases are rejected", "[case]") {
   Case d;
   d.analysis.parameter = "model.type";
   CHECK_THROWS_WITH(validate(d), Catch::Contains("analysis.parameter = model.type"));
+}
+
+TEST_CASE("one number parser: whole text, finite, integers without fractions", "[case]") {
+  double v = 0.0;
+  CHECK(parse_real(" 2e5 ", v));
+  CHECK(v == 2e5);
+  for (const char* bad : {"2e5x", "10abc", "", " ", "1e400", "-1e400", "inf", "-inf", "nan", "1,5", "0x"})
+    CHECK_FALSE(parse_real(bad, v));
+  CHECK_FALSE(parse_real(std::string("1\0" "2", 3), v));
+  long long n = 0;
+  CHECK(parse_integer("1e3", n));
+  CHECK(n == 1000);
+  CHECK(parse_integer("-7", n));
+  CHECK(n == -7);
+  for (const char* bad : {"2.5", "1e20", "10abc", "inf"}) CHECK_FALSE(parse_integer(bad, n));
+}
+
+TEST_CASE("every real key refuses non-finite values, and booleans take any case", "[case]") {
+  Case c;
+  for (const KeySpec& k : case_keys()) {
+    if (k.kind != KeySpec::Kind::real) continue;
+    for (const char* bad : {"inf", "1e400", "-inf", "nan"}) {
+      INFO(k.full_name() << " = " << bad);
+      CHECK_THROWS_WITH(set_case_value(c, k.full_name(), bad),
+                        Catch::Contains(k.full_name() + " = " + bad + " is not allowed"));
+    }
+  }
+  CHECK_THROWS_WITH(set_case_value(c, "satellites.sub_mass", "1e400"),
+                    "satellites.sub_mass = 1e400 is not allowed: expected a number in (0, inf)");
+  for (const char* yes : {"TRUE", "True", "yes", "YES", "1", "on"}) {
+    c.environment.j2 = false;
+    set_case_value(c, "environment.j2", yes);
+    CHECK(c.environment.j2);
+  }
+  for (const char* no : {"FALSE", "False", "no", "0", "off"}) {
+    c.environment.j2 = true;
+    set_case_value(c, "environment.j2", no);
+    CHECK_FALSE(c.environment.j2);
+  }
 }

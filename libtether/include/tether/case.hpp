@@ -124,6 +124,14 @@ class CaseError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// The one number parser of the case keys and of every command option (--sweep, --seeds,
+// --shard, --threads): the whole text, blanks around it aside, must be one finite number
+// ("2e5x", "10abc", "1e400", "inf" and "nan" are refused).
+bool parse_real(const std::string& text, double& out);
+// An integer: a finite number without a fractional part ("1e3" is 1000, "2.5" is refused),
+// at most 2^53 in magnitude.
+bool parse_integer(const std::string& text, long long& out);
+
 // Sets section.key from its text form, checking type and range; throws CaseError.
 void set_case_value(Case& c, const std::string& full_name, const std::string& value);
 // Checks every range and the cross-key consistency (e.g. a perigee below 100 km, e >= 1).
