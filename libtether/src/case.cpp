@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cfloat>
 #include <cstdio>
 #include <cstdlib>
 #include <type_traits>
 
 #include "tether/constants.hpp"
+#include "tether/kepler.hpp"
 
 namespace tether {
 
@@ -24,6 +26,13 @@ std::string format_number(double v) {
     if (std::strtod(buf, nullptr) == v) return buf;
   }
   std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// A count (of samples, steps, blocks) in a message: exact while it is small, else 3 digits.
+std::string count_text(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, n < 1e15 ? "%.0f" : "%.3g", std::floor(n));
   return buf;
 }
 
@@ -167,7 +176,8 @@ std::vector<KeySpec> build_keys() {
               &C::Environment::solar_pressure),
       boolean("environment", "heating", "tether heating and thermal expansion", &C::environment,
               &C::Environment::heating),
-      real("integrator", "rtol", "-", "relative error tolerance", &C::integrator, &C::Integrator::rtol, 0, 1e-2, true),
+      real("integrator", "rtol", "-", "relative error tolerance, at least 100 machine epsilons", &C::integrator,
+           &C::Integrator::rtol, 100 * DBL_EPSILON, 1e-2),
       real("integrator", "atol", "state units", "absolute error tolerance", &C::integrator, &C::Integrator::atol, 0,
            1, true),
       real("integrator", "max_step", "s", "largest step; 0 means unbounded", &C::integrator, &C::Integrator::max_step,
@@ -218,6 +228,12 @@ bool in_range(const KeySpec& k, double v) {
 std::string lower(std::string s) {
   for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   return s;
+}
+
+double period_of_orbit(const Case& c) {
+  return KeplerOrbit::from_perigee(constants::mu_earth, constants::earth_radius + c.orbit.perigee_altitude,
+                                   c.orbit.eccentricity, c.orbit.arg_perigee)
+      .period();
 }
 
 }  // namespace
@@ -328,10 +344,29 @@ void validate(const Case& c) {
   if (c.output.interval > c.output.duration)
     throw CaseError("output.interval = " + format_number(c.output.interval) +
                     " is not allowed: expected at most output.duration = " + format_number(c.output.duration));
+  const double samples = c.output.duration / c.output.interval + 1.0;
+  if (!(samples <= max_output_samples))
+    throw CaseError("output.interval = " + format_number(c.output.interval) + " is not allowed: output.duration = " +
+                    format_number(c.output.duration) + " makes " + count_text(samples) +
+                    " output samples, expected at most " + count_text(max_output_samples));
+  // Lyapunov runs: 0 means 200 orbits and 1/20 orbit (commands/lyapunov, sweep/driver).
+  if (c.analysis.lyapunov_time > 0.0 || c.analysis.renormalisation_interval > 0.0) {
+    const double period = period_of_orbit(c);
+    const double total = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * period;
+    const double tau = c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+    if (!(total / tau <= max_lyapunov_blocks))
+      throw CaseError("analysis.renormalisation_interval = " + format_number(tau) +
+                      " s is not allowed: analysis.lyapunov_time = " + format_number(total) + " s makes " +
+                      count_text(total / tau) + " renormalisation blocks, expected at most " +
+                      count_text(max_lyapunov_blocks));
+  }
   const KeySpec* swept = find_key(c.analysis.parameter);
   if (!swept || swept->kind != KeySpec::Kind::real)
     throw CaseError("analysis.parameter = " + c.analysis.parameter +
                     " is not allowed: expected a real-valued case key such as orbit.eccentricity");
+  if (swept->section == "analysis" && (swept->name == "from" || swept->name == "to"))
+    throw CaseError("analysis.parameter = " + c.analysis.parameter +
+                    " is not allowed: it is a key of the grid itself; expected a key of the model, orbit or run");
 }
 
 }  // namespace tether

@@ -132,6 +132,16 @@ TEST_CASE("numbers in every option are parsed whole and checked, and nothing is 
       {"simulate --satellites.sub_mass=1e400", "satellites.sub_mass = 1e400 is not allowed: expected a number in (0, inf)"},
       {"simulate --satellites.mother_mass=inf", "satellites.mother_mass = inf is not allowed"},
       {"lyapunov --analysis.lyapunov_time=inf", "analysis.lyapunov_time = inf is not allowed"},
+      {"bifurcation --analysis.parameter=analysis.from", "analysis.parameter = analysis.from is not allowed"},
+      {"simulate --integrator.rtol=1e-16", "integrator.rtol = 1e-16 is not allowed: expected a number in [2.22"},
+      {"simulate --output.duration=1 --output.interval=1e-300",
+       "output.interval = 1e-300 is not allowed: output.duration = 1 makes 1e+300 output samples, expected at most "
+       "100000000"},
+      {"simulate --output.duration=1 --output.interval=1e-12", "expected at most 100000000"},
+      {"lyapunov --model.type=reduced --orbit.eccentricity=0.1 --analysis.lyapunov_time=6000 "
+       "--analysis.renormalisation_interval=1e-300",
+       "analysis.renormalisation_interval = 1e-300 s is not allowed: analysis.lyapunov_time = 6000 s makes 6e+303 "
+       "renormalisation blocks, expected at most 10000000"},
   };
   for (const Case& c : cases) {
     const fs::path out = scratch("numbers.h5");

@@ -84,3 +84,26 @@ TEST_CASE("every real key refuses non-finite values, and booleans take any case"
     CHECK_FALSE(c.environment.j2);
   }
 }
+
+TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bound", "[case]") {
+  Case c;
+  CHECK_THROWS_WITH(set_case_value(c, "integrator.rtol", "1e-16"),
+                    "integrator.rtol = 1e-16 is not allowed: expected a number in [2.220446049250313e-14, 0.01]");
+  Case samples;
+  samples.output.duration = 1;
+  samples.output.interval = 1e-300;
+  CHECK_THROWS_WITH(validate(samples), Catch::Contains("output.interval = 1e-300 is not allowed") &&
+                                           Catch::Contains("expected at most 100000000"));
+  Case blocks;
+  blocks.analysis.lyapunov_time = 6000;
+  blocks.analysis.renormalisation_interval = 1e-300;
+  CHECK_THROWS_WITH(validate(blocks), Catch::Contains("analysis.renormalisation_interval = 1e-300 s is not allowed") &&
+                                          Catch::Contains("expected at most 10000000"));
+  Case default_interval;  // 1/20 orbit: 200 orbits' worth of blocks is fine, 1e10 s is not
+  default_interval.analysis.lyapunov_time = 1e10;
+  CHECK_THROWS_WITH(validate(default_interval), Catch::Contains("renormalisation blocks, expected at most 10000000"));
+  Case own_grid;
+  own_grid.analysis.parameter = "analysis.from";
+  CHECK_THROWS_WITH(validate(own_grid), Catch::Contains("analysis.parameter = analysis.from is not allowed"));
+  CHECK_NOTHROW(validate(Case{}));
+}

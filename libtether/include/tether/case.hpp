@@ -132,9 +132,15 @@ bool parse_real(const std::string& text, double& out);
 // at most 2^53 in magnitude.
 bool parse_integer(const std::string& text, long long& out);
 
+// Bounds of the cross-key checks (validate), stated in their messages.
+inline constexpr double max_output_samples = 1e8;   // output.duration / output.interval + 1
+inline constexpr double max_lyapunov_blocks = 1e7;  // Lyapunov time / renormalisation interval
+
 // Sets section.key from its text form, checking type and range; throws CaseError.
 void set_case_value(Case& c, const std::string& full_name, const std::string& value);
-// Checks every range and the cross-key consistency (e.g. a perigee below 100 km, e >= 1).
+// Checks every range and the cross-key consistency (e.g. a perigee below 100 km, e >= 1,
+// more output samples or Lyapunov renormalisation blocks than the bounds above, a sweep over
+// its own grid key).
 void validate(const Case& c);
 
 }  // namespace tether
