@@ -184,6 +184,8 @@ std::vector<KeySpec> build_keys() {
            0, inf),
       choice("integrator", "stepper", "Dormand-Prince 5(4) with dense output, or Fehlberg 7(8)", &C::integrator,
              &C::Integrator::stepper, {"dopri5", "rkf78"}),
+      integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
+              &C::integrator, &C::Integrator::max_steps, 1, 2e9),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
       boolean("output", "full_state", "also write the full state vector at every sample", &C::output,
@@ -349,6 +351,11 @@ void validate(const Case& c) {
     throw CaseError("output.interval = " + format_number(c.output.interval) + " is not allowed: output.duration = " +
                     format_number(c.output.duration) + " makes " + count_text(samples) +
                     " output samples, expected at most " + count_text(max_output_samples));
+  if (c.integrator.max_step > 0.0 && !(c.output.duration / c.integrator.max_step <= c.integrator.max_steps))
+    throw CaseError("integrator.max_step = " + format_number(c.integrator.max_step) +
+                    " is not allowed: output.duration = " + format_number(c.output.duration) + " needs at least " +
+                    count_text(std::ceil(c.output.duration / c.integrator.max_step)) +
+                    " steps, expected at most integrator.max_steps = " + std::to_string(c.integrator.max_steps));
   // Lyapunov runs: 0 means 200 orbits and 1/20 orbit (commands/lyapunov, sweep/driver).
   if (c.analysis.lyapunov_time > 0.0 || c.analysis.renormalisation_interval > 0.0) {
     const double period = period_of_orbit(c);

@@ -138,6 +138,7 @@ TEST_CASE("numbers in every option are parsed whole and checked, and nothing is 
        "output.interval = 1e-300 is not allowed: output.duration = 1 makes 1e+300 output samples, expected at most "
        "100000000"},
       {"simulate --output.duration=1 --output.interval=1e-12", "expected at most 100000000"},
+      {"simulate --integrator.max_step=1e-9", "integrator.max_step = 1e-09 is not allowed"},
       {"lyapunov --model.type=reduced --orbit.eccentricity=0.1 --analysis.lyapunov_time=6000 "
        "--analysis.renormalisation_interval=1e-300",
        "analysis.renormalisation_interval = 1e-300 s is not allowed: analysis.lyapunov_time = 6000 s makes 6e+303 "

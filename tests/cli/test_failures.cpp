@@ -161,3 +161,17 @@ TEST_CASE("a file that appears under the output name during the run is not repla
   CHECK(tether::testing::slurp(out) == "written by someone else");
   CHECK(files_starting_with(dir, "race.h5.tmp-").empty());
 }
+
+TEST_CASE("a simulate run that exhausts its step budget fails with status 1 and keeps its samples", "[cli][failure]") {
+  const std::string dir = fresh_directory("budget");
+  const auto r = run_tether("simulate --model.type=reduced --integrator.max_steps=50 --output.duration=10000 -q -o " +
+                            dir + "/b.h5");
+  INFO(r.output);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Contains("step budget exhausted: 50 steps taken (integrator.max_steps)"));
+  REQUIRE(fs::exists(dir + "/b.h5"));
+  H5::H5File file(dir + "/b.h5", H5F_ACC_RDONLY);
+  H5::Group root = file.openGroup("/");
+  CHECK_THAT(tether::testing::read_string_attribute(root, "status"), Contains("failed: ") && Contains("step budget"));
+  CHECK(files_starting_with(dir, "b.h5.tmp-").empty());
+}

@@ -94,6 +94,10 @@ TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bo
   samples.output.interval = 1e-300;
   CHECK_THROWS_WITH(validate(samples), Catch::Contains("output.interval = 1e-300 is not allowed") &&
                                            Catch::Contains("expected at most 100000000"));
+  Case steps;
+  steps.integrator.max_step = 1e-9;
+  CHECK_THROWS_WITH(validate(steps), Catch::Contains("integrator.max_step = 1e-09 is not allowed") &&
+                                         Catch::Contains("expected at most integrator.max_steps = 100000000"));
   Case blocks;
   blocks.analysis.lyapunov_time = 6000;
   blocks.analysis.renormalisation_interval = 1e-300;

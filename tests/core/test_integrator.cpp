@@ -96,6 +96,40 @@ TEST_CASE("a non-finite state stops the run with the time and the cause", "[inte
   }
 }
 
+TEST_CASE("an exhausted step budget stops every stepper with a clear failure, not a hang", "[integrator]") {
+  // Oracle: max_step = 1e-3 over 10 time units needs 10^4 steps; a budget of 500 runs out
+  // near t = 0.5, and a budget of 2 * 10^4 does not.
+  IntegratorSettings s;
+  s.max_step = 1e-3;
+  s.max_steps = 500;
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::rkf78}) {
+    s.stepper = stepper;
+    try {
+      integrate_observed(Kepler2D{}, kepler_start(), 0.0, 10.0, 1.0, s, [](double, const State&) { return true; });
+      FAIL("expected an IntegrationError");
+    } catch (const IntegrationError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("step budget exhausted: 500 steps taken (integrator.max_steps)"));
+      CHECK(e.time() == Approx(0.5).margin(0.01));
+    }
+  }
+  DenseIntegrator<Kepler2D> dense(Kepler2D{}, s);
+  dense.initialize(kepler_start(), 0.0);
+  for (int k = 0; k < 500; ++k) dense.step();
+  CHECK_THROWS_WITH(dense.step(), Catch::Contains("step budget exhausted"));
+  dense.initialize(kepler_start(), 0.0);  // a restart has the whole budget again
+  CHECK_NOTHROW(dense.step());
+  s.max_steps = 20000;
+  CHECK_NOTHROW(integrate_observed(Kepler2D{}, kepler_start(), 0.0, 10.0, 1.0, s,
+                                   [](double, const State&) { return true; }));
+}
+
+TEST_CASE("an output sample count past any long is refused, not cast", "[integrator]") {
+  IntegratorSettings s;
+  CHECK_THROWS_WITH(integrate_observed(Kepler2D{}, kepler_start(), 0.0, 1.0, 1e-300, s,
+                                       [](double, const State&) { return true; }),
+                    "output sample count out of range");
+}
+
 TEST_CASE("ErrorChecker gives Odeint's default error measure bit for bit", "[integrator]") {
   // Oracle: odeint::default_error_checker, which ErrorChecker replaces to avoid its copies.
   namespace odeint = boost::numeric::odeint;

@@ -74,6 +74,7 @@ struct Case {
     double atol = 1e-10;
     double max_step = 0.0;  // [s], 0 = unbounded
     std::string stepper = "dopri5";
+    int max_steps = 100000000;  // step budget of one integration
   } integrator;
   struct Output {
     double duration = 10980.0;  // [s], two orbits at 350 km

@@ -4,7 +4,9 @@
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
 // computed by ErrorChecker below.
-// A step failure or a non-finite state raises IntegrationError naming the time and the cause.
+// A step failure, a non-finite state or an exhausted step budget (max_steps attempted steps
+// in one integration: a failure, never a hang) raises IntegrationError naming the time and
+// the cause.
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
@@ -27,6 +29,7 @@ struct IntegratorSettings {
   double max_step = 0.0;       // largest step [s]; 0 means unbounded
   double initial_step = 1e-2;  // first trial step [s]
   StepperKind stepper = StepperKind::dopri5;
+  long max_steps = 100000000;  // step budget of one integration (from initialize() on)
 };
 
 class IntegrationError : public std::runtime_error {
@@ -38,6 +41,11 @@ class IntegrationError : public std::runtime_error {
  private:
   double time_;
 };
+
+inline IntegrationError step_budget_exhausted(double t, long max_steps) {
+  return IntegrationError(t, "step budget exhausted: " + std::to_string(max_steps) +
+                                 " steps taken (integrator.max_steps); the step size has shrunk or max_step is tiny");
+}
 
 namespace odeint = boost::numeric::odeint;
 using Dopri5 = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
@@ -138,10 +146,12 @@ class DenseIntegrator {
   void initialize(const State& x, double t) {
     stepper_ = Dense(make_controlled<Dopri5>(settings_));
     stepper_.initialize(x, t, settings_.initial_step);
+    steps_ = 0;
   }
 
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
+    if (++steps_ > settings_.max_steps) throw step_budget_exhausted(stepper_.current_time(), settings_.max_steps);
     try {
       stepper_.do_step(std::cref(system_));
     } catch (const odeint::odeint_error& e) {
@@ -171,6 +181,7 @@ class DenseIntegrator {
   S system_;
   IntegratorSettings settings_;
   Dense stepper_;
+  long steps_ = 0;
 };
 
 // Integrates from (x0, t0) to t_end and calls observe(t, x) at t0, t0 + dt, ... <= t_end.
@@ -179,7 +190,9 @@ template <System S, class Observer>
 State integrate_observed(const S& system, const State& x0, double t0, double t_end, double dt,
                          const IntegratorSettings& settings, Observer&& observe) {
   if (!(dt > 0.0)) throw std::invalid_argument("output interval must be positive");
-  const long count = static_cast<long>(std::floor((t_end - t0) / dt + 1e-9)) + 1;
+  const double intervals = std::floor((t_end - t0) / dt + 1e-9);
+  if (!(intervals >= 0.0 && intervals < 1e15)) throw std::invalid_argument("output sample count out of range");
+  const long count = static_cast<long>(intervals) + 1;
   State x = x0;
   if (settings.stepper == StepperKind::dopri5) {
     DenseIntegrator<S> integrator(system, settings);
@@ -200,6 +213,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   double t = t0;
   if (!observe(t, static_cast<const State&>(x))) return x;
   double h = settings.initial_step;  // carried across output intervals: the controller's last step
+  long steps = 0;
   for (long k = 1; k < count; ++k) {
     const double t_next = t0 + static_cast<double>(k) * dt;
     try {
@@ -208,6 +222,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
         double trial = std::min(h, t_next - t);
         const bool last = trial == t_next - t, cut = trial < h;  // cut: shortened to land on t_next
         const PiStepAdjuster memory = adjuster;
+        if (++steps > settings.max_steps) throw step_budget_exhausted(t, settings.max_steps);
         if (controlled.try_step(std::cref(system), x, t, trial) == odeint::fail) {
           if (++rejected > 500) throw IntegrationError(t, "step size control failed (500 rejected steps)");
           h = trial;
