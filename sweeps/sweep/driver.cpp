@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <utility>
 #include <mutex>
 #include <stdexcept>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <mpi.h>
 #endif
 
+#include "../cli/command_line.hpp"
 #include "bifurcation_file.hpp"
 #include "checkpoint.hpp"
 #include "progress.hpp"
@@ -205,6 +207,19 @@ Outcome compute_point(const Case& base, const Grid& grid, std::size_t index, con
 
 // ---- MPI ------------------------------------------------------------------------------------
 
+#ifndef TETHER_WITH_MPI
+// How many processes a launcher started, from the size its environment announces (Open MPI,
+// MPICH/Hydra and srun --mpi=pmi2, MVAPICH), and from which variable; 1 and "" without one.
+std::pair<long long, std::string> launched_processes() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "MV2_COMM_WORLD_SIZE"}) {
+    long long n = 0;
+    const char* text = std::getenv(v);
+    if (text && parse_integer(text, n) && n > 1) return {n, std::string(v) + " = " + text};
+  }
+  return {1, ""};
+}
+#endif
+
 // Started only under a launcher (mpirun, srun), so that a plain run never needs MPI.
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
@@ -215,6 +230,15 @@ bool launched_by_mpi() {
 class Mpi {
  public:
   Mpi() {
+#ifndef TETHER_WITH_MPI
+    // Each copy would compute the whole sweep, and all of them would race on one output file.
+    const auto [processes, source] = launched_processes();
+    if (processes > 1)
+      throw cli::UsageError("launched as " + std::to_string(processes) + " processes (" + source +
+                            "), but this tether was built without MPI: build it with MPI (cmake --preset release, "
+                            "or -DTETHER_WITH_MPI=ON with libopenmpi-dev installed), or run it once without mpirun "
+                            "(--threads T on one machine, --shard K/N for job arrays)");
+#endif
 #ifdef TETHER_WITH_MPI
     if (!launched_by_mpi()) return;
     int provided = 0;

@@ -12,7 +12,13 @@ set(sweeps_mpirun "")
 if(TETHER_WITH_MPI AND TETHER_MPIRUN)
   set(sweeps_mpirun "${TETHER_MPIRUN}")
 endif()
+if(TETHER_WITH_MPI)
+  set(sweeps_with_mpi 1)
+else()
+  set(sweeps_with_mpi 0)
+endif()
 target_compile_definitions(test_sweeps PRIVATE
+  TETHER_BUILT_WITH_MPI=${sweeps_with_mpi}
   TETHER_MPIRUN="${sweeps_mpirun}"
   TETHER_PYTHON="/usr/bin/python3"
   TETHER_COMPARE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/compare_h5.py")

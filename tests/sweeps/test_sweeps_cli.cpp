@@ -228,6 +228,25 @@ TEST_CASE("merge takes -o OUT.h5 like every other command", "[sweeps][cli][merge
   CHECK_THAT(no_shard.output, Contains("at least one shard file"));
 }
 
+TEST_CASE("a build without MPI launched as several processes refuses, saying how to build with MPI",
+          "[sweeps][cli]") {
+  if (TETHER_BUILT_WITH_MPI) {
+    WARN("built with MPI: the launcher's variables start MPI instead; checked in a TETHER_WITH_MPI=OFF build");
+    return;
+  }
+  const std::string out = temp_path("no-mpi.h5");
+  for (const std::string variable : {"OMPI_COMM_WORLD_SIZE=2", "PMI_SIZE=4"}) {
+    fs::remove(out);
+    const Run r = shell(variable + " " + exe + " bifurcation" + small + " -o " + out);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.output, Contains("but this tether was built without MPI") && Contains("-DTETHER_WITH_MPI=ON") &&
+                             Contains(variable.substr(0, variable.find('='))));
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(out + ".checkpoint"));
+  }
+  CHECK(shell("OMPI_COMM_WORLD_SIZE=1 " + exe + " bifurcation" + small + " -o " + out).status == 0);
+}
+
 TEST_CASE("a failing grid point is recorded with its reason and the sweep goes on", "[sweeps][cli]") {
   // S hangs 10 km below M: with M's perigee at 110 km it starts below the 100 km floor.
   const std::string out = temp_path("reentry.h5");
