@@ -5,6 +5,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/periods.hpp"
 #include "tether/analysis/result_file.hpp"
@@ -98,6 +99,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   const State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
   int status = 0;
   std::string failure;
+  sweep::TimeProgress progress(0.0, c.output.duration, cl.quiet, "tether simulate: ");
   try {
     integrate_observed(model, x0, 0.0, c.output.duration, c.output.interval, integrator_settings(c),
                        [&](double t, const State& x) {
@@ -114,12 +116,14 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                          ts.push_back(t);
                          lat.push_back(x_lateral);
                          lon.push_back(x_longitudinal);
+                         progress.update(t);
                          return true;
                        });
   } catch (const IntegrationError& e) {
     failure = e.what();
     status = 1;
   }
+  progress.finish();
   for (SeriesWriter* s : {&time, &pitch, &pitch_rate, &out_of_plane, &lateral, &longitudinal, &anomaly}) s->flush();
   if (state) state->flush();
   if (extras) extras->flush();

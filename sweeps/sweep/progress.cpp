@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace tether::sweep {
 
@@ -70,6 +71,32 @@ void Progress::finish() {
   if (!bar_) return;
   draw(true);
   std::fprintf(stderr, "\n");
+}
+
+TimeProgress::TimeProgress(double t_begin, double t_end, bool quiet, std::string prefix)
+    : t_begin_(t_begin), t_end_(t_end), quiet_(quiet), bar_(!quiet && ::isatty(STDERR_FILENO)),
+      prefix_(std::move(prefix)), start_(std::chrono::steady_clock::now()), last_draw_(start_) {
+  // Test hook: TETHER_PROGRESS_SECONDS shortens the initial silence and the log interval.
+  const char* seconds = std::getenv("TETHER_PROGRESS_SECONDS");
+  if (seconds && std::atof(seconds) > 0.0) log_every_ = std::atof(seconds);
+}
+
+void TimeProgress::update(double t) {
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  if (elapsed < log_every_ || now - last_draw_ < std::chrono::duration<double>(bar_ ? 1.0 : log_every_)) return;
+  last_draw_ = now;
+  const double fraction = t_end_ > t_begin_ ? (t - t_begin_) / (t_end_ - t_begin_) : 1.0;
+  std::fprintf(stderr, "%s%st = %.6g of %.6g s (%.1f%%), %s elapsed, ETA %s%s", bar_ ? "\r" : "", prefix_.c_str(), t,
+               t_end_, 100.0 * fraction, duration_text(elapsed).c_str(),
+               duration_text(fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : NAN).c_str(), bar_ ? "  " : "\n");
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void TimeProgress::finish() {
+  if (bar_ && drawn_) std::fprintf(stderr, "\n");
 }
 
 }  // namespace tether::sweep

@@ -30,4 +30,21 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
 
+// Progress of one long integration on stderr, in simulated time: silent for the first 10 s
+// of wall time (short runs say nothing), then a line "t = ... of ... s (..%), elapsed,
+// ETA" redrawn every second on a terminal, or logged every 10 s otherwise.
+class TimeProgress {
+ public:
+  TimeProgress(double t_begin, double t_end, bool quiet, std::string prefix);
+  void update(double t);
+  void finish();  // ends the terminal line, if one was drawn
+
+ private:
+  double t_begin_, t_end_;
+  double log_every_ = 10.0;  // [s] of wall time
+  bool quiet_, bar_, drawn_ = false;
+  std::string prefix_;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+};
+
 }  // namespace tether::sweep

@@ -162,6 +162,17 @@ TEST_CASE("a file that appears under the output name during the run is not repla
   CHECK(files_starting_with(dir, "race.h5.tmp-").empty());
 }
 
+TEST_CASE("a long simulate run reports its progress in simulated time", "[cli]") {
+  const std::string dir = fresh_directory("progress");
+  const std::string run = " simulate --output.duration=2e5 --output.interval=100 -o " + dir + "/p.h5";
+  const auto r = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + run);
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Contains("tether simulate: t = ") && Contains(" of 200000 s (") && Contains("ETA"));
+  const auto quiet = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + run + " -q --force");
+  CHECK(quiet.output.find("t = ") == std::string::npos);
+}
+
 TEST_CASE("a simulate run that exhausts its step budget fails with status 1 and keeps its samples", "[cli][failure]") {
   const std::string dir = fresh_directory("budget");
   const auto r = run_tether("simulate --model.type=reduced --integrator.max_steps=50 --output.duration=10000 -q -o " +
