@@ -1,11 +1,14 @@
 #include "tether/case.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cfloat>
 #include <cstdio>
 #include <cstdlib>
 #include <type_traits>
 
 #include "tether/constants.hpp"
+#include "tether/kepler.hpp"
 
 namespace tether {
 
@@ -26,6 +29,13 @@ std::string format_number(double v) {
   return buf;
 }
 
+// A count (of samples, steps, blocks) in a message: exact while it is small, else 3 digits.
+std::string count_text(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, n < 1e15 ? "%.0f" : "%.3g", std::floor(n));
+  return buf;
+}
+
 template <class Section, class T>
 KeySpec make_key(const char* section, const char* name, const char* unit, const char* meaning, Section Case::*sec,
                  T Section::*member, KeySpec::Kind kind, double min, double max, bool min_open = false,
@@ -38,8 +48,8 @@ KeySpec make_key(const char* section, const char* name, const char* unit, const 
   k.kind = kind;
   k.min = min;
   k.max = max;
-  k.min_open = min_open;
-  k.max_open = max_open;
+  k.min_open = min_open || std::isinf(min);  // values are finite: an infinite bound is open
+  k.max_open = max_open || std::isinf(max);
   k.get = [sec, member](const Case& c) -> std::string {
     const T& v = c.*sec.*member;
     if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
@@ -49,7 +59,7 @@ KeySpec make_key(const char* section, const char* name, const char* unit, const 
   };
   k.assign = [sec, member](Case& c, const std::string& word) {
     T& v = c.*sec.*member;
-    if constexpr (std::is_same_v<T, bool>) v = (word == "true" || word == "1" || word == "yes" || word == "on");
+    if constexpr (std::is_same_v<T, bool>) v = word == "true";
     else if constexpr (std::is_same_v<T, int>) v = static_cast<int>(std::strtod(word.c_str(), nullptr));  // "1e3" too
     else if constexpr (std::is_same_v<T, double>) v = std::strtod(word.c_str(), nullptr);
     else v = word;
@@ -166,13 +176,16 @@ std::vector<KeySpec> build_keys() {
               &C::Environment::solar_pressure),
       boolean("environment", "heating", "tether heating and thermal expansion", &C::environment,
               &C::Environment::heating),
-      real("integrator", "rtol", "-", "relative error tolerance", &C::integrator, &C::Integrator::rtol, 0, 1e-2, true),
+      real("integrator", "rtol", "-", "relative error tolerance, at least 100 machine epsilons", &C::integrator,
+           &C::Integrator::rtol, 100 * DBL_EPSILON, 1e-2),
       real("integrator", "atol", "state units", "absolute error tolerance", &C::integrator, &C::Integrator::atol, 0,
            1, true),
       real("integrator", "max_step", "s", "largest step; 0 means unbounded", &C::integrator, &C::Integrator::max_step,
            0, inf),
       choice("integrator", "stepper", "Dormand-Prince 5(4) with dense output, or Fehlberg 7(8)", &C::integrator,
              &C::Integrator::stepper, {"dopri5", "rkf78"}),
+      integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
+              &C::integrator, &C::Integrator::max_steps, 1, 2e9),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
       boolean("output", "full_state", "also write the full state vector at every sample", &C::output,
@@ -202,14 +215,6 @@ std::vector<KeySpec> build_keys() {
   };
 }
 
-bool parse_number(const std::string& text, double& out) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  out = std::strtod(begin, &end);
-  if (end == begin) return false;
-  while (*end == ' ' || *end == '\t') ++end;
-  return *end == '\0';
-}
 
 bool in_range(const KeySpec& k, double v) {
   const bool lo = k.min_open ? v > k.min : v >= k.min;
@@ -221,7 +226,35 @@ bool in_range(const KeySpec& k, double v) {
   throw CaseError(k.full_name() + " = " + value + " is not allowed: expected " + allowed);
 }
 
+// The part of a value that is compared: booleans in any case ("TRUE", "Yes").
+std::string lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+double period_of_orbit(const Case& c) {
+  return KeplerOrbit::from_perigee(constants::mu_earth, constants::earth_radius + c.orbit.perigee_altitude,
+                                   c.orbit.eccentricity, c.orbit.arg_perigee)
+      .period();
+}
+
 }  // namespace
+
+bool parse_real(const std::string& text, double& out) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  out = std::strtod(begin, &end);
+  if (end == begin || text.find('\0') != std::string::npos) return false;
+  while (*end == ' ' || *end == '\t') ++end;
+  return *end == '\0' && std::isfinite(out);
+}
+
+bool parse_integer(const std::string& text, long long& out) {
+  double v = 0.0;
+  if (!parse_real(text, v) || v != std::floor(v) || std::abs(v) > 9007199254740992.0) return false;
+  out = static_cast<long long>(v);
+  return true;
+}
 
 std::string KeySpec::range_text() const {
   switch (kind) {
@@ -259,12 +292,14 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
   const KeySpec* k = find_key(full_name);
   if (!k) throw CaseError("unknown key '" + full_name + "' (tether --help lists every key)");
   switch (k->kind) {
-    case KeySpec::Kind::boolean:
-      if (value != "true" && value != "false" && value != "1" && value != "0" && value != "yes" && value != "no" &&
-          value != "on" && value != "off")
+    case KeySpec::Kind::boolean: {
+      const std::string word = lower(value);
+      if (word != "true" && word != "false" && word != "1" && word != "0" && word != "yes" && word != "no" &&
+          word != "on" && word != "off")
         reject(*k, value, k->range_text());
-      k->assign(c, (value == "true" || value == "1" || value == "yes" || value == "on") ? "true" : "false");
+      k->assign(c, (word == "true" || word == "1" || word == "yes" || word == "on") ? "true" : "false");
       return;
+    }
     case KeySpec::Kind::choice:
       if (k->choices.empty()) {
         const KeySpec* target = find_key(value);
@@ -280,7 +315,7 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
         for (std::size_t begin = 0; begin <= value.size();) {
           const std::size_t end = std::min(value.find(',', begin), value.size());
           double v = 0.0;
-          if (!parse_number(value.substr(begin, end - begin), v) || !std::isfinite(v))
+          if (!parse_real(value.substr(begin, end - begin), v))
             reject(*k, value, k->range_text());
           begin = end + 1;
         }
@@ -291,9 +326,10 @@ void set_case_value(Case& c, const std::string& full_name, const std::string& va
     case KeySpec::Kind::integer:
     case KeySpec::Kind::real: {
       double v = 0.0;
-      if (!parse_number(value, v) || std::isnan(v)) reject(*k, value, k->range_text());
-      if (k->kind == KeySpec::Kind::integer && v != std::floor(v)) reject(*k, value, k->range_text());
-      if (!in_range(*k, v)) reject(*k, value, k->range_text());
+      long long whole = 0;
+      if (!parse_real(value, v) || (k->kind == KeySpec::Kind::integer && !parse_integer(value, whole)) ||
+          !in_range(*k, v))
+        reject(*k, value, k->range_text());
       k->assign(c, value);
       return;
     }
@@ -305,15 +341,39 @@ void validate(const Case& c) {
     if (k.kind != KeySpec::Kind::real && k.kind != KeySpec::Kind::integer) continue;
     const std::string text = k.get(c);
     const double v = std::strtod(text.c_str(), nullptr);
-    if (std::isnan(v) || !in_range(k, v)) reject(k, text, k.range_text());
+    if (!std::isfinite(v) || !in_range(k, v)) reject(k, text, k.range_text());
   }
   if (c.output.interval > c.output.duration)
     throw CaseError("output.interval = " + format_number(c.output.interval) +
                     " is not allowed: expected at most output.duration = " + format_number(c.output.duration));
+  const double samples = c.output.duration / c.output.interval + 1.0;
+  if (!(samples <= max_output_samples))
+    throw CaseError("output.interval = " + format_number(c.output.interval) + " is not allowed: output.duration = " +
+                    format_number(c.output.duration) + " makes " + count_text(samples) +
+                    " output samples, expected at most " + count_text(max_output_samples));
+  if (c.integrator.max_step > 0.0 && !(c.output.duration / c.integrator.max_step <= c.integrator.max_steps))
+    throw CaseError("integrator.max_step = " + format_number(c.integrator.max_step) +
+                    " is not allowed: output.duration = " + format_number(c.output.duration) + " needs at least " +
+                    count_text(std::ceil(c.output.duration / c.integrator.max_step)) +
+                    " steps, expected at most integrator.max_steps = " + std::to_string(c.integrator.max_steps));
+  // Lyapunov runs: 0 means 200 orbits and 1/20 orbit (commands/lyapunov, sweep/driver).
+  if (c.analysis.lyapunov_time > 0.0 || c.analysis.renormalisation_interval > 0.0) {
+    const double period = period_of_orbit(c);
+    const double total = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * period;
+    const double tau = c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+    if (!(total / tau <= max_lyapunov_blocks))
+      throw CaseError("analysis.renormalisation_interval = " + format_number(tau) +
+                      " s is not allowed: analysis.lyapunov_time = " + format_number(total) + " s makes " +
+                      count_text(total / tau) + " renormalisation blocks, expected at most " +
+                      count_text(max_lyapunov_blocks));
+  }
   const KeySpec* swept = find_key(c.analysis.parameter);
   if (!swept || swept->kind != KeySpec::Kind::real)
     throw CaseError("analysis.parameter = " + c.analysis.parameter +
                     " is not allowed: expected a real-valued case key such as orbit.eccentricity");
+  if (swept->section == "analysis" && (swept->name == "from" || swept->name == "to"))
+    throw CaseError("analysis.parameter = " + c.analysis.parameter +
+                    " is not allowed: it is a key of the grid itself; expected a key of the model, orbit or run");
 }
 
 }  // namespace tether

@@ -32,7 +32,9 @@ class Writer {
   }
   void put(const std::vector<double>& v) {
     put(static_cast<std::uint32_t>(v.size()));
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    // An empty vector's data() may be null, and memcpy from null is undefined even for 0 bytes
+    // (a failed grid point has no final state).
+    if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
   void put(const std::string& s) {
     put(static_cast<std::uint32_t>(s.size()));
@@ -58,7 +60,7 @@ class Reader {
     get(n);
     need(std::size_t{n} * sizeof(double));
     v.resize(n);
-    std::memcpy(v.data(), p_, std::size_t{n} * sizeof(double));
+    if (n > 0) std::memcpy(v.data(), p_, std::size_t{n} * sizeof(double));
     p_ += std::size_t{n} * sizeof(double);
   }
   void get(std::string& s) {
@@ -221,21 +223,10 @@ std::string checkpoint_path(const std::string& output, int rank) {
 }
 
 std::vector<std::string> checkpoint_files(const std::string& output) {
-  namespace fs = std::filesystem;
   std::vector<std::string> files;
-  const fs::path out(output);
-  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  const std::string stem = out.filename().string() + ".checkpoint";
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name == stem) {
-      files.push_back(checkpoint_path(output, 0));
-    } else if (name.size() > stem.size() + 1 && name.compare(0, stem.size() + 1, stem + ".") == 0 &&
-               name.find_first_not_of("0123456789", stem.size() + 1) == std::string::npos) {
-      files.push_back(checkpoint_path(output, std::stoi(name.substr(stem.size() + 1))));
-    }
-  }
+  if (std::filesystem::exists(checkpoint_path(output, 0))) files.push_back(checkpoint_path(output, 0));
+  for (const auto& [file, rank] : numbered_siblings(output, ".checkpoint."))
+    files.push_back(checkpoint_path(output, static_cast<int>(rank)));
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -247,7 +238,7 @@ void write_all(int fd, const std::string& bytes, const std::string& path) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw CheckpointError("cannot write checkpoint " + path + ": " + std::strerror(errno));
+      throw WriteError("cannot write checkpoint " + path + ": " + std::strerror(errno));  // e.g. a full disk
     }
     done += static_cast<std::size_t>(n);
   }
@@ -259,11 +250,17 @@ CheckpointWriter::CheckpointWriter(const std::string& path, const CheckpointHead
   if (keep_bytes > 0) {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd_ < 0 || ::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
-      throw CheckpointError("cannot reopen checkpoint " + path + ": " + std::strerror(errno));
+      throw WriteError("cannot reopen checkpoint " + path + ": " + std::strerror(errno));
   } else {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw CheckpointError("cannot create checkpoint " + path + ": " + std::strerror(errno));
-    write_all(fd_, header.text(), path_);
+    if (fd_ < 0) throw WriteError("cannot create checkpoint " + path + ": " + std::strerror(errno));
+    try {
+      write_all(fd_, header.text(), path_);
+    } catch (...) {  // nothing in it yet: leave nothing behind
+      ::close(fd_);
+      ::unlink(path.c_str());
+      throw;
+    }
   }
 }
 

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <utility>
 #include <mutex>
 #include <stdexcept>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <mpi.h>
 #endif
 
+#include "../cli/command_line.hpp"
 #include "bifurcation_file.hpp"
 #include "checkpoint.hpp"
 #include "progress.hpp"
@@ -53,7 +55,13 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-bool stopping() { return stop_signal.load(std::memory_order_relaxed) != 0; }
+// A checkpoint write that failed (a full disk): it stops every worker as a signal does, but
+// the run then ends as a failed run, not as an interrupted one.
+std::atomic<bool> write_failed{false};
+std::mutex write_failure_lock;
+std::string write_failure;
+
+bool stopping() { return stop_signal.load(std::memory_order_relaxed) != 0 || write_failed.load(std::memory_order_relaxed); }
 
 // The model, made interruptible: once a signal has arrived the next RHS call throws
 // std::domain_error, which the integrator turns into an IntegrationError, so points in
@@ -199,6 +207,19 @@ Outcome compute_point(const Case& base, const Grid& grid, std::size_t index, con
 
 // ---- MPI ------------------------------------------------------------------------------------
 
+#ifndef TETHER_WITH_MPI
+// How many processes a launcher started, from the size its environment announces (Open MPI,
+// MPICH/Hydra and srun --mpi=pmi2, MVAPICH), and from which variable; 1 and "" without one.
+std::pair<long long, std::string> launched_processes() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "MV2_COMM_WORLD_SIZE"}) {
+    long long n = 0;
+    const char* text = std::getenv(v);
+    if (text && parse_integer(text, n) && n > 1) return {n, std::string(v) + " = " + text};
+  }
+  return {1, ""};
+}
+#endif
+
 // Started only under a launcher (mpirun, srun), so that a plain run never needs MPI.
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
@@ -209,6 +230,15 @@ bool launched_by_mpi() {
 class Mpi {
  public:
   Mpi() {
+#ifndef TETHER_WITH_MPI
+    // Each copy would compute the whole sweep, and all of them would race on one output file.
+    const auto [processes, source] = launched_processes();
+    if (processes > 1)
+      throw cli::UsageError("launched as " + std::to_string(processes) + " processes (" + source +
+                            "), but this tether was built without MPI: build it with MPI (cmake --preset release, "
+                            "or -DTETHER_WITH_MPI=ON with libopenmpi-dev installed), or run it once without mpirun "
+                            "(--threads T on one machine, --shard K/N for job arrays)");
+#endif
 #ifdef TETHER_WITH_MPI
     if (!launched_by_mpi()) return;
     int provided = 0;
@@ -346,8 +376,8 @@ void run_units(const std::vector<Unit>& units, Work& w, int threads) {
     try {
       run_unit<Model>(units[static_cast<std::size_t>(u)], w);
     } catch (const std::exception& e) {  // a checkpoint write failed: stop everyone
-      std::fprintf(stderr, "tether bifurcation: error: %s\n", e.what());
-      stop_signal.store(SIGTERM);
+      const std::lock_guard<std::mutex> guard(write_failure_lock);
+      if (!write_failed.exchange(true)) write_failure = e.what();
     }
   }
 }
@@ -430,6 +460,11 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   progress.finish();
   writer.sync();
 
+  if (mpi.max(write_failed.load() ? 1 : 0) != 0) {
+    const std::string why = write_failed.load() ? write_failure : "another rank's checkpoint write failed";
+    throw WriteError(why + "; the " + std::to_string(fresh.size()) + " points computed before it are kept in " +
+                     writer.path() + ": free some space and run the same command with --resume to finish");
+  }
   const int sig = mpi.max(stop_signal.load());
   if (sig != 0) {  // said even with --quiet: it is why the run ended
     std::fprintf(stderr,

@@ -13,7 +13,7 @@ TEST_CASE("bad values are rejected with the key, the value and the range", "[cas
                     "model.nodes = 0 is not allowed: expected an integer in [1, 1000]");
   CHECK_THROWS_WITH(set_case_value(c, "model.nodes", "2.5"), Catch::Contains("model.nodes = 2.5"));
   CHECK_THROWS_WITH(set_case_value(c, "satellites.sub_mass", "-3"),
-                    "satellites.sub_mass = -3 is not allowed: expected a number in (0, inf]");
+                    "satellites.sub_mass = -3 is not allowed: expected a number in (0, inf)");
   CHECK_THROWS_WITH(set_case_value(c, "tether.length", "nan"), Catch::Contains("tether.length = nan"));
   CHECK_THROWS_WITH(set_case_value(c, "orbit.perigee_altitude", "99e3"),
                     Catch::Contains("orbit.perigee_altitude = 99e3") && Catch::Contains("[100000,"));
@@ -44,4 +44,70 @@ TEST_CASE("inconsistent cases are rejected", "[case]") {
   Case d;
   d.analysis.parameter = "model.type";
   CHECK_THROWS_WITH(validate(d), Catch::Contains("analysis.parameter = model.type"));
+}
+
+TEST_CASE("one number parser: whole text, finite, integers without fractions", "[case]") {
+  double v = 0.0;
+  CHECK(parse_real(" 2e5 ", v));
+  CHECK(v == 2e5);
+  for (const char* bad : {"2e5x", "10abc", "", " ", "1e400", "-1e400", "inf", "-inf", "nan", "1,5", "0x"})
+    CHECK_FALSE(parse_real(bad, v));
+  CHECK_FALSE(parse_real(std::string("1\0" "2", 3), v));
+  long long n = 0;
+  CHECK(parse_integer("1e3", n));
+  CHECK(n == 1000);
+  CHECK(parse_integer("-7", n));
+  CHECK(n == -7);
+  for (const char* bad : {"2.5", "1e20", "10abc", "inf"}) CHECK_FALSE(parse_integer(bad, n));
+}
+
+TEST_CASE("every real key refuses non-finite values, and booleans take any case", "[case]") {
+  Case c;
+  for (const KeySpec& k : case_keys()) {
+    if (k.kind != KeySpec::Kind::real) continue;
+    for (const char* bad : {"inf", "1e400", "-inf", "nan"}) {
+      INFO(k.full_name() << " = " << bad);
+      CHECK_THROWS_WITH(set_case_value(c, k.full_name(), bad),
+                        Catch::Contains(k.full_name() + " = " + bad + " is not allowed"));
+    }
+  }
+  CHECK_THROWS_WITH(set_case_value(c, "satellites.sub_mass", "1e400"),
+                    "satellites.sub_mass = 1e400 is not allowed: expected a number in (0, inf)");
+  for (const char* yes : {"TRUE", "True", "yes", "YES", "1", "on"}) {
+    c.environment.j2 = false;
+    set_case_value(c, "environment.j2", yes);
+    CHECK(c.environment.j2);
+  }
+  for (const char* no : {"FALSE", "False", "no", "0", "off"}) {
+    c.environment.j2 = true;
+    set_case_value(c, "environment.j2", no);
+    CHECK_FALSE(c.environment.j2);
+  }
+}
+
+TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bound", "[case]") {
+  Case c;
+  CHECK_THROWS_WITH(set_case_value(c, "integrator.rtol", "1e-16"),
+                    "integrator.rtol = 1e-16 is not allowed: expected a number in [2.220446049250313e-14, 0.01]");
+  Case samples;
+  samples.output.duration = 1;
+  samples.output.interval = 1e-300;
+  CHECK_THROWS_WITH(validate(samples), Catch::Contains("output.interval = 1e-300 is not allowed") &&
+                                           Catch::Contains("expected at most 100000000"));
+  Case steps;
+  steps.integrator.max_step = 1e-9;
+  CHECK_THROWS_WITH(validate(steps), Catch::Contains("integrator.max_step = 1e-09 is not allowed") &&
+                                         Catch::Contains("expected at most integrator.max_steps = 100000000"));
+  Case blocks;
+  blocks.analysis.lyapunov_time = 6000;
+  blocks.analysis.renormalisation_interval = 1e-300;
+  CHECK_THROWS_WITH(validate(blocks), Catch::Contains("analysis.renormalisation_interval = 1e-300 s is not allowed") &&
+                                          Catch::Contains("expected at most 10000000"));
+  Case default_interval;  // 1/20 orbit: 200 orbits' worth of blocks is fine, 1e10 s is not
+  default_interval.analysis.lyapunov_time = 1e10;
+  CHECK_THROWS_WITH(validate(default_interval), Catch::Contains("renormalisation blocks, expected at most 10000000"));
+  Case own_grid;
+  own_grid.analysis.parameter = "analysis.from";
+  CHECK_THROWS_WITH(validate(own_grid), Catch::Contains("analysis.parameter = analysis.from is not allowed"));
+  CHECK_NOTHROW(validate(Case{}));
 }

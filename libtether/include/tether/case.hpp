@@ -74,6 +74,7 @@ struct Case {
     double atol = 1e-10;
     double max_step = 0.0;  // [s], 0 = unbounded
     std::string stepper = "dopri5";
+    int max_steps = 100000000;  // step budget of one integration
   } integrator;
   struct Output {
     double duration = 10980.0;  // [s], two orbits at 350 km
@@ -124,9 +125,23 @@ class CaseError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// The one number parser of the case keys and of every command option (--sweep, --seeds,
+// --shard, --threads): the whole text, blanks around it aside, must be one finite number
+// ("2e5x", "10abc", "1e400", "inf" and "nan" are refused).
+bool parse_real(const std::string& text, double& out);
+// An integer: a finite number without a fractional part ("1e3" is 1000, "2.5" is refused),
+// at most 2^53 in magnitude.
+bool parse_integer(const std::string& text, long long& out);
+
+// Bounds of the cross-key checks (validate), stated in their messages.
+inline constexpr double max_output_samples = 1e8;   // output.duration / output.interval + 1
+inline constexpr double max_lyapunov_blocks = 1e7;  // Lyapunov time / renormalisation interval
+
 // Sets section.key from its text form, checking type and range; throws CaseError.
 void set_case_value(Case& c, const std::string& full_name, const std::string& value);
-// Checks every range and the cross-key consistency (e.g. a perigee below 100 km, e >= 1).
+// Checks every range and the cross-key consistency (e.g. a perigee below 100 km, e >= 1,
+// more output samples or Lyapunov renormalisation blocks than the bounds above, a sweep over
+// its own grid key).
 void validate(const Case& c);
 
 }  // namespace tether
