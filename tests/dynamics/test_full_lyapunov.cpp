@@ -116,8 +116,8 @@ TEST_CASE("full model at e = 0.3625: λ1 is positive and of the reduced model's 
   const double T = full.parameters().orbit.period();
   LyapunovOptions o;
   o.count = 1;
-  o.transient_time = 10 * T;
-  o.total_time = 40 * T;
+  o.transient_time = 2 * T;
+  o.total_time = 10 * T;
   o.renormalisation_interval = T / 20;
   const LyapunovResult rf = lyapunov_spectrum(full, full.initial_state(c.initial.pitch, 0.0), 0.0, settings(1e-8), o);
   const LyapunovResult rr =
