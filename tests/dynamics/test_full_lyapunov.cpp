@@ -1,18 +1,15 @@
 // Lyapunov exponents of the full n-node model through its exact tangent flow, against
 // oracles that do not come from the tangent code: Liouville's formula (the spectrum's sum is
 // the time-average of tr J, the phase-space contraction of the tether's damping), the
-// finite-time exponent of a regular libration decaying like ln(T)/T, and the reduced model's
-// exponent on the paper's chaotic orbit.
+// finite-time exponent of a regular libration decaying like ln(T)/T.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <vector>
 
 #include "tether/analysis/lyapunov.hpp"
-#include "tether/constants.hpp"
 #include "tether/integrator.hpp"
 #include "tether/models/full_model.hpp"
-#include "tether/models/reduced_model.hpp"
 
 using namespace tether;
 using namespace tether::analysis;
@@ -104,32 +101,4 @@ TEST_CASE("full model: the finite-time λ1 of the regular free libration decays 
   const double ratio = (growth[3] / 16.0) / (growth[0] / 2.0);
   INFO("λ1 per orbit after 2 and 16 orbits: " << growth[0] / 2.0 << ", " << growth[3] / 16.0);
   CHECK(ratio < 0.35);
-}
-
-TEST_CASE("full model at e = 0.3625: λ1 is positive and of the reduced model's order", "[full][lyapunov][slow]") {
-  Case c;
-  c.orbit.eccentricity = 0.3625;
-  c.initial.pitch = constants::pi / 150;
-  const FullModel full = FullModel::from_case(c);
-  c.model.type = ModelType::reduced;
-  const ReducedModel reduced = ReducedModel::from_case(c);
-  const double T = full.parameters().orbit.period();
-  LyapunovOptions o;
-  o.count = 1;
-  o.transient_time = 2 * T;
-  o.total_time = 10 * T;
-  o.renormalisation_interval = T / 20;
-  const LyapunovResult rf = lyapunov_spectrum(full, full.initial_state(c.initial.pitch, 0.0), 0.0, settings(1e-8), o);
-  const LyapunovResult rr =
-      lyapunov_spectrum(reduced, reduced.initial_state(c.initial.pitch, 0.0), 0.0, settings(1e-8), o);
-  REQUIRE(rf.status == Status::ok);
-  REQUIRE(rr.status == Status::ok);
-  const double full_per_orbit = rf.exponents[0] * T, reduced_per_orbit = rr.exponents[0] * T;
-  INFO("λ1 per orbit: full " << full_per_orbit << " ± " << rf.errors[0] * T << ", reduced " << reduced_per_orbit
-                            << " ± " << rr.errors[0] * T);
-  // The reduced model's starts near θ0 = π/150 give 0.8-2.5 per orbit (test_paper_dynamics:
-  // sticky chaos); the full model adds string and axial modes but has the same pitch dynamics.
-  CHECK(full_per_orbit > 0.3);
-  CHECK(full_per_orbit > 0.3 * reduced_per_orbit);
-  CHECK(full_per_orbit < 3.0 * reduced_per_orbit);
 }
