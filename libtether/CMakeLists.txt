@@ -19,10 +19,17 @@ add_library(tether_core STATIC
   src/kepler.cpp
   src/reduced_model.cpp
   src/rigid_dumbbell.cpp
+  src/sparse_lu.cpp
 )
 add_library(tether::core ALIAS tether_core)
 set_target_properties(tether_core PROPERTIES EXPORT_NAME core)
 target_link_libraries(tether_core PUBLIC tether_headers)
+# KLU (SuiteSparse) factorises the Rosenbrock method's sparse W (sparse_lu.hpp). Debian's 5.12
+# ships no CMake package: found by path; the shared libklu brings AMD, COLAMD and BTF itself.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+target_include_directories(tether_core PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(tether_core PRIVATE ${KLU_LIBRARY})
 # Eigen's ABI: the library is built for x86-64-v3 where the CPU has it, and Eigen then aligns
 # its heap blocks to 32 bytes with its own allocator (EIGEN_MALLOC_ALREADY_ALIGNED = 0). A user's
 # code built for the baseline would free those blocks with std::free and align fixed-size

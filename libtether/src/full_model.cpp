@@ -85,6 +85,7 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
   sun_across_.col(1) = env.sun_direction.cross(sun_across_.col(0));
   solve_equilibrium();
   pattern_ = build_jacobian_pattern();
+  colour_jacobian_columns();
 }
 
 FullModel FullModel::from_case(const Case& c) {

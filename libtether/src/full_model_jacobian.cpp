@@ -6,6 +6,7 @@
 //   δA_i = ∂A_i/∂X_i δX_i + ∂A_i/∂V_i δV_i + Σ_segments at i (± δf + ½ δF_s)/m_i,
 // with each segment's δd = δρ_j − δρ_{j−1} taken from the relative coordinates directly (not
 // as a difference of absolute ones, which would lose the tether's scale to M's 6.7e6 m).
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -238,14 +239,42 @@ FullModel::SparseMatrix FullModel::build_jacobian_pattern() const {
   return pattern;
 }
 
-// J·I by the product (one formula for J and for J·V), read into the pattern.
-FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
+// Column colouring of the pattern (Curtis, Powell & Reid, J. Inst. Maths Applics 13, 1974):
+// columns that share no row get one colour, greedily in column order, so that J·E, E the
+// n × colours seed matrix with E(c, colour(c)) = 1, holds every entry of J once:
+// J(r, c) = (J E)(r, colour(c)). The tether's band and M's dense columns need about 30
+// colours for any n, against n columns for J·I.
+void FullModel::colour_jacobian_columns() {
   const Eigen::Index n = dimension();
-  Matrix dense(n, n);
-  jacobian_product(x, 0.0, Matrix::Identity(n, n), dense);
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> rows = pattern_;
+  std::vector<int> colour(static_cast<std::size_t>(n), -1);
+  std::vector<Eigen::Index> used_by;  // used_by[k] == c: colour k is taken by a neighbour of column c
+  int colours = 0;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    used_by.assign(static_cast<std::size_t>(colours) + 1, -1);
+    for (SparseMatrix::InnerIterator r(pattern_, c); r; ++r)
+      for (decltype(rows)::InnerIterator other(rows, r.row()); other; ++other) {
+        const int k = colour[static_cast<std::size_t>(other.col())];
+        if (k >= 0) used_by[static_cast<std::size_t>(k)] = c;
+      }
+    int k = 0;
+    while (used_by[static_cast<std::size_t>(k)] == c) ++k;
+    colour[static_cast<std::size_t>(c)] = k;
+    colours = std::max(colours, k + 1);
+  }
+  colour_ = Eigen::Map<const Eigen::VectorXi>(colour.data(), n);
+  seed_ = Matrix::Zero(n, colours);
+  for (Eigen::Index c = 0; c < n; ++c) seed_(c, colour_[c]) = 1.0;
+}
+
+// J·E by the product (one formula for J and for J·V), read into the pattern.
+FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
+  thread_local Matrix compressed;
+  compressed.resize(dimension(), seed_.cols());
+  jacobian_product(x, 0.0, seed_, compressed);
   SparseMatrix j = pattern_;
   for (Eigen::Index c = 0; c < j.outerSize(); ++c)
-    for (SparseMatrix::InnerIterator it(j, c); it; ++it) it.valueRef() = dense(it.row(), it.col());
+    for (SparseMatrix::InnerIterator it(j, c); it; ++it) it.valueRef() = compressed(it.row(), colour_[c]);
   return j;
 }
 

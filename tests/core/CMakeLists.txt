@@ -5,4 +5,5 @@ tether_test_suite(test_core
   test_integrator.cpp
   test_kepler.cpp
   test_reduced_model.cpp
+  test_rosenbrock.cpp
 )

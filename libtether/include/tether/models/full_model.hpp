@@ -169,6 +169,7 @@ class FullModel {
                         Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const;
   void solve_equilibrium();
   SparseMatrix build_jacobian_pattern() const;
+  void colour_jacobian_columns();
 
   Parameters p_;
   Environment env_;
@@ -186,6 +187,8 @@ class FullModel {
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
   Eigen::Matrix<double, 3, 2> sun_across_;    // unit u1, u2 completing e_sun to an orthonormal basis
   SparseMatrix pattern_;                      // jacobian_pattern(), built once
+  Eigen::VectorXi colour_;                    // per state component: its column's colour in J's compression
+  Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
 };
 
 static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&

@@ -1,0 +1,169 @@
+// The Rosenbrock method RODAS (rosenbrock.hpp): its order and its dense output's order on the
+// Kepler problem, L-stability on a stiff linear system with a closed-form solution, and the
+// full model followed through a slack episode against a tight Dormand-Prince run.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "tether/case.hpp"
+#include "tether/kepler.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/rosenbrock.hpp"
+
+using namespace tether;
+
+namespace {
+
+// Planar two-body problem, μ = 1: state (x, y, vx, vy), with its Jacobian.
+struct Kepler2D {
+  Eigen::Index dimension() const { return 4; }
+  void operator()(const State& s, State& ds, double) const {
+    const double r3 = std::pow(s[0] * s[0] + s[1] * s[1], 1.5);
+    ds << s[2], s[3], -s[0] / r3, -s[1] / r3;
+  }
+  Matrix jacobian(const State& s, double) const {
+    const double r2 = s[0] * s[0] + s[1] * s[1], r3 = std::pow(r2, 1.5), r5 = r3 * r2;
+    Matrix j = Matrix::Zero(4, 4);
+    j(0, 2) = j(1, 3) = 1.0;
+    j(2, 0) = 3 * s[0] * s[0] / r5 - 1 / r3;
+    j(2, 1) = j(3, 0) = 3 * s[0] * s[1] / r5;
+    j(3, 1) = 3 * s[1] * s[1] / r5 - 1 / r3;
+    return j;
+  }
+};
+
+const KeplerOrbit orbit = KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0);
+
+State kepler_state(double t) {
+  const auto k = orbit.state(orbit.true_anomaly_at(t, 0.0));
+  State s(4);
+  s << k.position.x(), k.position.y(), k.velocity.x(), k.velocity.y();
+  return s;
+}
+
+// Least-squares slope of log(error) against log(h).
+double slope(const std::vector<double>& h, const std::vector<double>& error) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const double x = std::log(h[i]), y = std::log(error[i]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double n = static_cast<double>(h.size());
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace
+
+TEST_CASE("RODAS has global order 4 on the Kepler problem", "[integrator][rosenbrock][convergence]") {
+  // 0.37 of an e = 0.3 orbit (no symmetry to hide errors) in n fixed steps; errors from 1e-7 to
+  // 4e-11, above round-off (1e-15); coarser steps are outside the asymptotic range (3.8 from 40).
+  const double T = 0.37 * orbit.period();
+  std::vector<double> h, error;
+  for (int n : {80, 160, 320, 640}) {
+    Rodas<Kepler2D> stepper{IntegratorSettings{}};
+    stepper.initialize(kepler_state(0.0), 0.0, T / n);
+    for (int k = 0; k < n; ++k) stepper.step_exactly(Kepler2D{}, T / n);
+    h.push_back(T / n);
+    error.push_back((stepper.current_state() - kepler_state(T)).head<2>().norm());
+  }
+  const double order = slope(h, error);
+  INFO("measured order " << order << ", errors " << error[0] << " to " << error.back());
+  CHECK(std::abs(order - 4.0) < 0.3);
+}
+
+TEST_CASE("RODAS's dense output has order 3", "[integrator][rosenbrock][convergence]") {
+  // One step of h from the exact state; the interpolant at 0.37 h against the exact orbit: a
+  // continuous extension of order 3 has a local error O(h⁴), the step's own end point O(h⁵).
+  std::vector<double> h, error;
+  for (double step : {0.4, 0.2, 0.1, 0.05}) {
+    Rodas<Kepler2D> stepper{IntegratorSettings{}};
+    stepper.initialize(kepler_state(0.0), 0.0, step);
+    stepper.step_exactly(Kepler2D{}, step);
+    State x(4);
+    stepper.calc_state(0.37 * step, x);
+    h.push_back(step);
+    error.push_back((x - kepler_state(0.37 * step)).norm());
+  }
+  const double order = slope(h, error);
+  INFO("measured local order " << order);
+  CHECK(std::abs(order - 4.0) < 0.3);
+}
+
+TEST_CASE("RODAS steps a stiff linear system by accuracy, not by stability", "[integrator][rosenbrock]") {
+  // x' = A x, A block-diagonal: a slow rotation (ω = 1), a damped stiff oscillation like the
+  // tether's axial modes scaled up (λ = −4e3 ± 1.2e4 i) and a stiff decay (λ = −1e6). Exact:
+  // x(t) = exp(A t) x0, block by block. An explicit method would need |h λ| ≲ 3, i.e. more
+  // than 3e6 steps over t = 10; an L-stable one needs only what the slow rotation asks.
+  struct Stiff {
+    Eigen::Index dimension() const { return 5; }
+    Matrix a = [] {
+      Matrix m = Matrix::Zero(5, 5);
+      m(0, 1) = 1, m(1, 0) = -1;
+      m(2, 2) = m(3, 3) = -4e3, m(2, 3) = 1.2e4, m(3, 2) = -1.2e4;
+      m(4, 4) = -1e6;
+      return m;
+    }();
+    void operator()(const State& x, State& dx, double) const { dx.noalias() = a * x; }
+    Matrix jacobian(const State&, double) const { return a; }
+  };
+  State x0(5);
+  x0 << 1, 0, 1, 1, 1;
+  const double t_end = 10.0;
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-8;
+  Rodas<Stiff> stepper(s);
+  stepper.initialize(x0, 0.0, 1e-6);
+  long steps = 0;
+  while (stepper.current_time() < t_end) {
+    stepper.do_step(Stiff{});
+    ++steps;
+  }
+  State x(5);
+  stepper.calc_state(t_end, x);
+  // Exact: the rotation by t_end; the stiff parts have decayed to below 1e-300.
+  State exact = State::Zero(5);
+  exact[0] = std::cos(t_end), exact[1] = -std::sin(t_end);
+  INFO("steps " << steps << ", error " << (x - exact).lpNorm<Eigen::Infinity>());
+  CHECK(steps < 2000);
+  // Global error of a tolerance-1e-8 run over 1.6 periods: a hundred local errors at most.
+  CHECK((x - exact).lpNorm<Eigen::Infinity>() < 1e-6);
+}
+
+TEST_CASE("RODAS follows the full model through slack episodes and converges", "[integrator][rosenbrock]") {
+  // n = 5, S thrown toward M at 2 m/s: the segments go slack and snap taut again, over and over,
+  // in the first 100 s. J is that of the branch at each step's start, so a step across a switch
+  // is carried by the error control (rejected until its error is small), not by the
+  // linearisation. Oracle: a Dormand-Prince run at 1e-12. Across a kink a controlled step's
+  // error falls at worst like tol^(1/2) (order 1 in h), so three decades of tolerance must cut
+  // the error at least 30-fold (measured: 240-fold, 1.6e-4 m at 1e-6 to 6.9e-7 m at 1e-9).
+  Case c;
+  set_case_value(c, "model.type", "full");
+  set_case_value(c, "model.nodes", "5");
+  const FullModel model = FullModel::from_case(c);
+  State x0 = model.initial_state(0.0, 0.0);
+  const int sub = model.node_count() - 1;
+  x0.segment<3>(model.velocity_index(sub)) -= 2.0 * model.relative_position(x0, sub).normalized();
+  const double t_end = 100.0;
+  IntegratorSettings tight;
+  tight.rtol = tight.atol = 1e-12;
+  const State reference = integrate_observed(model, x0, 0.0, t_end, t_end, tight, [](double, const State&) { return true; });
+  const auto relative = Eigen::seqN(3, 3 * (model.node_count() - 1));  // ρ_1 .. ρ_S [m]
+  std::vector<double> errors;
+  for (double tol : {1e-6, 1e-9}) {
+    IntegratorSettings s;
+    s.rtol = s.atol = tol;
+    Rodas<FullModel> stepper(s);
+    stepper.initialize(x0, 0.0, 1e-3);
+    long slack_steps = 0;
+    while (stepper.current_time() < t_end) {
+      stepper.do_step(model);
+      slack_steps += (model.tensions(stepper.current_state()).array() <= 0.0).any();
+    }
+    CHECK(slack_steps > 100);  // the run really spends time slack
+    State x(x0.size());
+    stepper.calc_state(t_end, x);
+    errors.push_back((x - reference)(relative).lpNorm<Eigen::Infinity>());
+  }
+  INFO("position error " << errors[0] << " m at 1e-6, " << errors[1] << " m at 1e-9");
+  CHECK(errors[1] < errors[0] / 30.0);
+}
