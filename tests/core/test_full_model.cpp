@@ -93,11 +93,20 @@ TEST_CASE("Fig. 4 periods are converged in the tolerance", "[full][convergence]"
   CHECK_THAT(a.longitudinal, WithinRel(b.longitudinal, 1e-4));
 }
 
-TEST_CASE("Fig. 4 periods agree between the two steppers", "[full][convergence]") {
-  // A second method: RKF78 stepping onto each output time against Dormand-Prince's dense output.
-  const Periods a = fig4_periods(1e-10, "dopri5"), b = fig4_periods(1e-10, "rkf78");
-  CHECK_THAT(a.lateral, WithinRel(b.lateral, 1e-5));
-  CHECK_THAT(a.longitudinal, WithinRel(b.longitudinal, 1e-5));
+TEST_CASE("Fig. 4 periods agree between the steppers", "[full][convergence]") {
+  // Second and third methods: RKF78 stepping onto each output time, and DOP853's 7th-order
+  // dense output, against Dormand-Prince 5(4)'s dense output. At rtol = atol = 1e-10 the
+  // trajectories differ by ~1e-9 m in x (measured), so a period found from zero crossings of
+  // 1 s samples moves by far less than 1e-5 of itself unless a stepper or its interpolant is
+  // wrong: 1e-5 is the bound, ten times tighter than the tolerance-convergence test's.
+  const Periods a = fig4_periods(1e-10, "dopri5");
+  for (const char* other : {"rkf78", "dop853"}) {
+    const Periods b = fig4_periods(1e-10, other);
+    INFO(other << ": lateral " << b.lateral << " s against " << a.lateral << ", longitudinal " << b.longitudinal
+               << " s against " << a.longitudinal);
+    CHECK_THAT(b.lateral, WithinRel(a.lateral, 1e-5));
+    CHECK_THAT(b.longitudinal, WithinRel(a.longitudinal, 1e-5));
+  }
 }
 
 TEST_CASE("energy is conserved without damping", "[full][invariant]") {

@@ -1,9 +1,10 @@
-// The steppers' orders of accuracy, measured against the closed-form Kepler orbit, and the
-// error measure of their step-size control against Odeint's own.
+// The steppers' orders of accuracy (and DOP853's dense output's), measured against the
+// closed-form Kepler orbit, and the error measure of their step-size control against Odeint's own.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "tether/constants.hpp"
@@ -62,6 +63,33 @@ double measured_order(const std::vector<int>& step_counts) {
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
+// Least-squares slope of log(y) against log(x).
+double log_log_slope(const std::vector<std::pair<double, double>>& points) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [px, py] : points) {
+    const double x = std::log(px), y = std::log(py);
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  const double n = static_cast<double>(points.size());
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+// DOP853 held at the fixed step h: tolerances so loose that every step is accepted, and a
+// step limit of h that the controller's growth reaches from the first step on.
+DenseDop853 fixed_step_dop853(double h) { return DenseDop853(ErrorChecker(1e10, 0.0), PiStepAdjuster(h)); }
+
+// The exact Kepler2D state at time t from kepler_start().
+State kepler_exact(double t) {
+  const auto orbit = kepler_orbit();
+  const auto at = orbit.state(orbit.true_anomaly_at(t, 0.0));
+  State s(4);
+  s << at.position.x(), at.position.y(), at.velocity.x(), at.velocity.y();
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("Dormand-Prince 5(4) has global order 5", "[integrator][convergence]") {
@@ -76,6 +104,111 @@ TEST_CASE("Runge-Kutta-Fehlberg 7(8) has global order 8", "[integrator][converge
   const double order = measured_order<Rkf78>({10, 14, 20, 28});
   INFO("measured order " << order);
   CHECK(std::abs(order - 8.0) < 0.3);
+}
+
+TEST_CASE("Dormand-Prince 8(5,3) has global order 8", "[integrator][convergence]") {
+  // As for RKF78: 0.37 of the e = 0.3 orbit in n fixed steps. These step counts keep the
+  // error between 9e-7 and 5e-12 (measured), above round-off (1e-15).
+  const double T = 0.37 * kepler_orbit().period();
+  std::vector<std::pair<double, double>> points;
+  for (const int n : {6, 9, 13, 19, 27}) {
+    DenseDop853 stepper = fixed_step_dop853(T / n);
+    stepper.initialize(kepler_start(), 0.0, T / n);
+    for (int k = 0; k < n; ++k) stepper.do_step(Kepler2D{});
+    REQUIRE(stepper.current_time() == Approx(T).epsilon(1e-14));
+    const State end = kepler_exact(stepper.current_time());
+    const double error = std::hypot(stepper.current_state()[0] - end[0], stepper.current_state()[1] - end[1]);
+    INFO(n << " steps: error " << error);
+    points.emplace_back(T / n, error);
+  }
+  const double order = log_log_slope(points);
+  INFO("measured order " << order);
+  CHECK(std::abs(order - 8.0) < 0.3);
+}
+
+TEST_CASE("DOP853's dense output has order 7", "[integrator][convergence]") {
+  // One step of size h from perigee, read at t = θh inside it: an order-7 continuous
+  // extension is off by O(h^8) there (one power above its order, like any local error),
+  // while the step's own end point is off by O(h^9), so the interpolant's error shows alone.
+  // These steps keep the error between 2e-8 and 2e-12 (measured), above round-off (1e-15).
+  for (const double theta : {0.37, 0.71}) {
+    std::vector<std::pair<double, double>> points;
+    for (const double h : {0.4, 0.28, 0.2, 0.14}) {
+      DenseDop853 stepper = fixed_step_dop853(h);
+      stepper.initialize(kepler_start(), 0.0, h);
+      stepper.do_step(Kepler2D{});
+      REQUIRE(stepper.current_time() == h);
+      State x(4);
+      stepper.calc_state(theta * h, x);
+      const State exact = kepler_exact(theta * h);
+      const double error = std::hypot(x[0] - exact[0], x[1] - exact[1]);
+      INFO("h = " << h << ": error " << error);
+      points.emplace_back(h, error);
+      // The interpolant meets the step's ends (a C1 extension): to round-off at the end.
+      stepper.calc_state(h, x);
+      CHECK((x - stepper.current_state()).norm() < 1e-15);
+      stepper.calc_state(0.0, x);
+      CHECK(x == stepper.previous_state());
+    }
+    const double order = log_log_slope(points) - 1.0;
+    INFO("θ = " << theta << ": measured order " << order);
+    CHECK(std::abs(order - 7.0) < 0.3);
+  }
+}
+
+TEST_CASE("DOP853's error estimate has order 8", "[integrator][convergence]") {
+  // Hairer's combined estimate ‖e5‖² / sqrt(‖e5‖² + 0.01 ‖e3‖²), with ‖e5‖ ~ h^6 and
+  // ‖e3‖ ~ h^4, behaves like h^8 for small h: the power the controller's q = 8 assumes. A
+  // wrong weight in e5 or e3 changes its power of h. Read through the step adjuster, which
+  // sees each accepted step's estimate; here it keeps the step fixed. One step from perigee;
+  // the estimates span 2e-8 to 3e-13, far above round-off (the stages' sums ~1e-16).
+  struct Recording {
+    double* error;
+    double decrease_step(double dt, double, int) { return dt; }
+    double increase_step(double dt, double e, int) {
+      *error = e;
+      return dt;
+    }
+    bool check_step_size_limit(double) { return true; }
+    double get_max_dt() const { return 0.0; }
+  };
+  std::vector<std::pair<double, double>> points;
+  for (const double h : {0.4, 0.28, 0.2, 0.14, 0.1}) {
+    double error = 0.0;
+    Dop853Dense<ErrorChecker, Recording> stepper(ErrorChecker(1.0, 0.0), Recording{&error});
+    stepper.initialize(kepler_start(), 0.0, h);
+    stepper.do_step(Kepler2D{});
+    INFO("h = " << h << ": estimate " << error);
+    REQUIRE(stepper.current_time() == h);
+    points.emplace_back(h, error);
+  }
+  const double order = log_log_slope(points);
+  INFO("measured power of h " << order);
+  CHECK(std::abs(order - 8.0) < 0.3);
+}
+
+TEST_CASE("DenseIntegrator runs the stepper it is given, and refuses one without dense output", "[integrator]") {
+  // Oracle: the exact orbit. Both dense steppers end within 100 tol of it after one orbit;
+  // rkf78 has no dense output and is refused with the words that are allowed.
+  const double T = kepler_orbit().period();
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853}) {
+    IntegratorSettings s;
+    s.rtol = s.atol = 1e-10;
+    s.stepper = kind;
+    State x(4);
+    integrate_observed(Kepler2D{}, kepler_start(), 0.0, T, T, s, [&](double, const State& at) {
+      x = at;
+      return true;
+    });
+    INFO(to_string(kind) << ": error " << (x - kepler_start()).norm());
+    CHECK((x - kepler_start()).norm() < 1e-8);
+  }
+  IntegratorSettings rkf;
+  rkf.stepper = StepperKind::rkf78;
+  CHECK_THROWS_WITH(DenseIntegrator<Kepler2D>(Kepler2D{}, rkf),
+                    "integrator.stepper = rkf78 has no dense output: expected one of dopri5 | dop853");
+  CHECK(has_dense_output<Kepler2D>(StepperKind::dop853));
+  CHECK_FALSE(has_dense_output<Kepler2D>(StepperKind::rkf78));
 }
 
 TEST_CASE("a non-finite state stops the run with the time and the cause", "[integrator]") {
@@ -102,7 +235,7 @@ TEST_CASE("an exhausted step budget stops every stepper with a clear failure, no
   IntegratorSettings s;
   s.max_step = 1e-3;
   s.max_steps = 500;
-  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::rkf78}) {
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
     s.stepper = stepper;
     try {
       integrate_observed(Kepler2D{}, kepler_start(), 0.0, 10.0, 1.0, s, [](double, const State&) { return true; });
@@ -112,12 +245,16 @@ TEST_CASE("an exhausted step budget stops every stepper with a clear failure, no
       CHECK(e.time() == Approx(0.5).margin(0.01));
     }
   }
-  DenseIntegrator<Kepler2D> dense(Kepler2D{}, s);
-  dense.initialize(kepler_start(), 0.0);
-  for (int k = 0; k < 500; ++k) dense.step();
-  CHECK_THROWS_WITH(dense.step(), Catch::Contains("step budget exhausted"));
-  dense.initialize(kepler_start(), 0.0);  // a restart has the whole budget again
-  CHECK_NOTHROW(dense.step());
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+    s.stepper = stepper;
+    DenseIntegrator<Kepler2D> dense(Kepler2D{}, s);
+    dense.initialize(kepler_start(), 0.0);
+    for (int k = 0; k < 500; ++k) dense.step();
+    CHECK_THROWS_WITH(dense.step(), Catch::Contains("step budget exhausted"));
+    dense.initialize(kepler_start(), 0.0);  // a restart has the whole budget again
+    CHECK_NOTHROW(dense.step());
+  }
+  s.stepper = StepperKind::dopri5;
   s.max_steps = 20000;
   CHECK_NOTHROW(integrate_observed(Kepler2D{}, kepler_start(), 0.0, 10.0, 1.0, s,
                                    [](double, const State&) { return true; }));
@@ -227,18 +364,21 @@ TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is
 TEST_CASE("a restarted DenseIntegrator steps exactly as a new one", "[integrator]") {
   // Oracle: a fresh integrator from the same state. initialize must also reset the step
   // controller's memory (its last error and rejection), which 50 earlier steps have set.
-  IntegratorSettings s;
-  s.rtol = s.atol = 1e-8;
-  DenseIntegrator<Kepler2D> restarted(Kepler2D{}, s), fresh(Kepler2D{}, s);
-  restarted.initialize(kepler_start(), 0.0);
-  for (int k = 0; k < 50; ++k) restarted.step();
-  restarted.initialize(kepler_start(), 0.0);
-  fresh.initialize(kepler_start(), 0.0);
-  for (int k = 0; k < 30; ++k) {
-    restarted.step();
-    fresh.step();
-    REQUIRE(restarted.current_time() == fresh.current_time());
-    REQUIRE(restarted.current_state() == fresh.current_state());
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+    IntegratorSettings s;
+    s.rtol = s.atol = 1e-8;
+    s.stepper = stepper;
+    DenseIntegrator<Kepler2D> restarted(Kepler2D{}, s), fresh(Kepler2D{}, s);
+    restarted.initialize(kepler_start(), 0.0);
+    for (int k = 0; k < 50; ++k) restarted.step();
+    restarted.initialize(kepler_start(), 0.0);
+    fresh.initialize(kepler_start(), 0.0);
+    for (int k = 0; k < 30; ++k) {
+      restarted.step();
+      fresh.step();
+      REQUIRE(restarted.current_time() == fresh.current_time());
+      REQUIRE(restarted.current_state() == fresh.current_state());
+    }
   }
 }
 

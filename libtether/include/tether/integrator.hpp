@@ -1,9 +1,10 @@
 #pragma once
-// Integration driver: adaptive Dormand-Prince 5(4) with dense output (the default), or
-// Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, over any tether::System.
+// Integration driver over any tether::System: adaptive Dormand-Prince 5(4) with dense output
+// (the default) or Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, or Dormand-Prince
+// 8(5,3) with its 7th-order dense output (dop853.hpp).
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
-// computed by ErrorChecker below.
+// computed by ErrorChecker below, for every stepper.
 // A step failure, a non-finite state or an exhausted step budget (max_steps attempted steps
 // in one integration: a failure, never a hang) raises IntegrationError naming the time and
 // the cause.
@@ -16,12 +17,25 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <variant>
 
+#include "tether/dop853.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
 
-enum class StepperKind { dopri5, rkf78 };
+enum class StepperKind { dopri5, dop853, rkf78 };
+
+// The case key's word for a stepper (integrator.stepper).
+inline const char* to_string(StepperKind k) {
+  switch (k) {
+    case StepperKind::dopri5: return "dopri5";
+    case StepperKind::dop853: return "dop853";
+    case StepperKind::rkf78: return "rkf78";
+  }
+  return "?";
+}
 
 struct IntegratorSettings {
   double rtol = 1e-10;         // relative tolerance [-]
@@ -134,53 +148,135 @@ Controlled<Stepper> make_controlled(const IntegratorSettings& s) {
   return Controlled<Stepper>(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
 }
 
-// Adaptive stepping with dense output: the building block of observers and events.
+// The dense-output steppers. Each is an Odeint dense-output stepper (initialize, do_step,
+// calc_state, current_state, previous_state, current_time, previous_time) with the
+// StepperKind that selects it and a factory from the settings, so that DenseIntegrator can
+// choose one at run time.
+struct DenseDopri5
+    : odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag> {
+  using dense_output_runge_kutta::dense_output_runge_kutta;
+  static constexpr StepperKind kind = StepperKind::dopri5;
+  static DenseDopri5 make(const IntegratorSettings& s) { return DenseDopri5(make_controlled<Dopri5>(s)); }
+};
+
+struct DenseDop853 : Dop853Dense<ErrorChecker, PiStepAdjuster> {
+  using Dop853Dense::Dop853Dense;
+  static constexpr StepperKind kind = StepperKind::dop853;
+  static DenseDop853 make(const IntegratorSettings& s) {
+    return DenseDop853(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
+  }
+};
+
+// The dense steppers DenseIntegrator<S> can run: adding one is adding it to this list. S is
+// there for a stepper that needs more of the system than its RHS (a Jacobian: list it for the
+// systems that have one, e.g. with std::conditional_t on HasJacobian<S>).
+template <System S>
+using DenseSteppers = std::variant<DenseDopri5, DenseDop853>;
+
+namespace detail {
+
+template <class Variant, std::size_t I = 0>
+bool has_alternative(StepperKind kind) {
+  if constexpr (I == std::variant_size_v<Variant>) {
+    return false;
+  } else {
+    return std::variant_alternative_t<I, Variant>::kind == kind || has_alternative<Variant, I + 1>(kind);
+  }
+}
+
+template <class Variant, std::size_t I = 0>
+std::string alternative_names() {
+  if constexpr (I == std::variant_size_v<Variant>) {
+    return "";
+  } else {
+    const std::string rest = alternative_names<Variant, I + 1>();
+    return to_string(std::variant_alternative_t<I, Variant>::kind) + (rest.empty() ? "" : " | " + rest);
+  }
+}
+
+template <class Variant, std::size_t I = 0>
+Variant make_alternative(const IntegratorSettings& s) {
+  if constexpr (I == std::variant_size_v<Variant>) {
+    throw std::invalid_argument(std::string("integrator.stepper = ") + to_string(s.stepper) +
+                                " has no dense output: expected one of " + alternative_names<Variant>());
+  } else {
+    using T = std::variant_alternative_t<I, Variant>;
+    if (T::kind == s.stepper) return Variant(std::in_place_index<I>, T::make(s));
+    return make_alternative<Variant, I + 1>(s);
+  }
+}
+
+}  // namespace detail
+
+// Whether DenseIntegrator<S> runs `kind`, and the words of those it runs ("dopri5 | dop853").
+template <System S>
+bool has_dense_output(StepperKind kind) {
+  return detail::has_alternative<DenseSteppers<S>>(kind);
+}
+template <System S>
+std::string dense_stepper_names() {
+  return detail::alternative_names<DenseSteppers<S>>();
+}
+
+// Adaptive stepping with dense output: the building block of observers and events. The
+// stepper is settings.stepper, one of DenseSteppers<S> (std::invalid_argument otherwise,
+// e.g. for rkf78, which has no dense output); each call is one std::visit, no allocation.
 template <System S>
 class DenseIntegrator {
  public:
   DenseIntegrator(const S& system, const IntegratorSettings& settings)
-      : system_(system), settings_(settings), stepper_(make_controlled<Dopri5>(settings)) {}
+      : system_(system), settings_(settings), stepper_(detail::make_alternative<Steppers>(settings)) {}
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
   // new integrator would, whatever the step-size memory of the run before.
   void initialize(const State& x, double t) {
-    stepper_ = Dense(make_controlled<Dopri5>(settings_));
-    stepper_.initialize(x, t, settings_.initial_step);
+    stepper_ = detail::make_alternative<Steppers>(settings_);
+    std::visit([&](auto& st) { st.initialize(x, t, settings_.initial_step); }, stepper_);
     steps_ = 0;
   }
 
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
-    if (++steps_ > settings_.max_steps) throw step_budget_exhausted(stepper_.current_time(), settings_.max_steps);
+    if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
     try {
-      stepper_.do_step(std::cref(system_));
+      std::visit([&](auto& st) { st.do_step(std::cref(system_)); }, stepper_);
     } catch (const odeint::odeint_error& e) {
-      throw IntegrationError(stepper_.current_time(), std::string("step size control failed (") + e.what() + ")");
+      throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
     } catch (const std::domain_error& e) {
-      throw IntegrationError(stepper_.current_time(), e.what());
+      throw IntegrationError(current_time(), e.what());
     }
-    if (!stepper_.current_state().allFinite()) {
-      throw IntegrationError(stepper_.current_time(), "state became non-finite (NaN or Inf)");
+    if (!current_state().allFinite()) {
+      throw IntegrationError(current_time(), "state became non-finite (NaN or Inf)");
     }
     if constexpr (HasStateCheck<S>) {
-      const std::string problem = system_.check_state(stepper_.current_state(), stepper_.current_time());
-      if (!problem.empty()) throw IntegrationError(stepper_.current_time(), problem);
+      const std::string problem = system_.check_state(current_state(), current_time());
+      if (!problem.empty()) throw IntegrationError(current_time(), problem);
     }
   }
 
-  double previous_time() const { return stepper_.previous_time(); }
-  double current_time() const { return stepper_.current_time(); }
-  const State& current_state() const { return stepper_.current_state(); }
-  const State& previous_state() const { return stepper_.previous_state(); }
+  double previous_time() const {
+    return std::visit([](const auto& st) { return st.previous_time(); }, stepper_);
+  }
+  double current_time() const {
+    return std::visit([](const auto& st) { return st.current_time(); }, stepper_);
+  }
+  const State& current_state() const {
+    return std::visit([](const auto& st) -> const State& { return st.current_state(); }, stepper_);
+  }
+  const State& previous_state() const {
+    return std::visit([](const auto& st) -> const State& { return st.previous_state(); }, stepper_);
+  }
   // Interpolated state at t in [previous_time(), current_time()].
-  void state_at(double t, State& out) const { stepper_.calc_state(t, out); }
+  void state_at(double t, State& out) const {
+    std::visit([&](const auto& st) { st.calc_state(t, out); }, stepper_);
+  }
   const S& system() const { return system_; }
 
  private:
-  using Dense = odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag>;
+  using Steppers = DenseSteppers<S>;
   S system_;
   IntegratorSettings settings_;
-  Dense stepper_;
+  Steppers stepper_;
   long steps_ = 0;
 };
 
@@ -194,7 +290,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   if (!(intervals >= 0.0 && intervals < 1e15)) throw std::invalid_argument("output sample count out of range");
   const long count = static_cast<long>(intervals) + 1;
   State x = x0;
-  if (settings.stepper == StepperKind::dopri5) {
+  if (has_dense_output<S>(settings.stepper)) {
     DenseIntegrator<S> integrator(system, settings);
     integrator.initialize(x0, t0);
     for (long k = 0; k < count; ++k) {
@@ -205,8 +301,9 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
     return x;
   }
-  // The controller is held by reference so that a step cut short to land on an output time
-  // can be kept out of its memory: that step's small error says nothing of the next one's.
+  // RKF78, which has no dense output, steps onto each output time. The controller is held by
+  // reference so that a step cut short to land on an output time can be kept out of its
+  // memory: that step's small error says nothing of the next one's.
   PiStepAdjuster adjuster(max_step_or_inf(settings));
   odeint::controlled_runge_kutta<Rkf78, ErrorChecker, std::reference_wrapper<PiStepAdjuster>> controlled(
       ErrorChecker(settings.atol, settings.rtol), std::ref(adjuster));

@@ -11,7 +11,9 @@ inline IntegratorSettings integrator_settings(const Case& c) {
   s.atol = c.integrator.atol;
   s.max_step = c.integrator.max_step;
   s.max_steps = c.integrator.max_steps;
-  s.stepper = c.integrator.stepper == "rkf78" ? StepperKind::rkf78 : StepperKind::dopri5;
+  // The words are those case.cpp accepts for integrator.stepper.
+  for (const StepperKind k : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78})
+    if (c.integrator.stepper == to_string(k)) s.stepper = k;
   return s;
 }
 
