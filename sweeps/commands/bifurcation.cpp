@@ -46,6 +46,7 @@ int bifurcation(int argc, const char* const* argv) {
     cli::print_keys(std::cout, Case{});
     return 0;
   }
+  require_dense_stepper(cl.config, "bifurcation");
   sweep::SweepRequest req;
   req.config = cl.config;
   req.output = cl.output;

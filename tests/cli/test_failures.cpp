@@ -186,3 +186,31 @@ TEST_CASE("a simulate run that exhausts its step budget fails with status 1 and 
   CHECK_THAT(tether::testing::read_string_attribute(root, "status"), Contains("failed: ") && Contains("step budget"));
   CHECK(files_starting_with(dir, "b.h5.tmp-").empty());
 }
+
+TEST_CASE("a stepper a command cannot honour is refused with exit 2, and nothing is written", "[cli][failure]") {
+  // poincare, lyapunov and bifurcation locate their events on the dense output, which rkf78
+  // lacks: each refuses it (for both models) instead of running Dormand-Prince in its place.
+  const std::string dir = fresh_directory("stepper");
+  for (const std::string command : {"poincare", "lyapunov", "bifurcation"}) {
+    for (const std::string model : {"full", "reduced"}) {
+      const auto r = run_tether(command + " --model.type=" + model + " --integrator.stepper=rkf78 -q -o " + dir +
+                                "/s.h5");
+      INFO(command << ", " << model << " model: " << r.output);
+      CHECK(r.status == 2);
+      CHECK_THAT(r.output, Contains("tether " + command + ": error: integrator.stepper = rkf78 is not allowed for tether " +
+                                    command + ": expected one of dopri5 | dop853"));
+      CHECK(r.output.find('\n') == r.output.size() - 1);  // one line
+      CHECK(fs::is_empty(dir));  // no result, temporary or checkpoint
+    }
+  }
+  // The commands that step onto their output times, simulate and bench, honour rkf78; every
+  // command honours dop853 (here a short reduced-model section).
+  const auto simulated = run_tether("simulate --model.type=reduced --integrator.stepper=rkf78 --output.duration=100 -q -o " +
+                                    dir + "/r.h5");
+  INFO(simulated.output);
+  CHECK(simulated.status == 0);
+  const auto section = run_tether("poincare --model.type=reduced --integrator.stepper=dop853 --analysis.transient_orbits=0 "
+                                  "--analysis.samples=2 -q -o " + dir + "/d.h5");
+  INFO(section.output);
+  CHECK(section.status == 0);
+}
