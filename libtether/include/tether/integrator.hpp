@@ -17,6 +17,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <variant>
 
@@ -232,6 +233,7 @@ class DenseIntegrator {
   void initialize(const State& x, double t) {
     stepper_ = detail::make_alternative<Steppers>(settings_);
     std::visit([&](auto& st) { st.initialize(x, t, settings_.initial_step); }, stepper_);
+    previous_time_ = current_time_ = t;
     steps_ = 0;
   }
 
@@ -239,7 +241,8 @@ class DenseIntegrator {
   void step() {
     if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
     try {
-      std::visit([&](auto& st) { st.do_step(std::cref(system_)); }, stepper_);
+      std::tie(previous_time_, current_time_) =
+          std::visit([&](auto& st) { return st.do_step(std::cref(system_)); }, stepper_);
     } catch (const odeint::odeint_error& e) {
       throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
     } catch (const std::domain_error& e) {
@@ -254,12 +257,10 @@ class DenseIntegrator {
     }
   }
 
-  double previous_time() const {
-    return std::visit([](const auto& st) { return st.previous_time(); }, stepper_);
-  }
-  double current_time() const {
-    return std::visit([](const auto& st) { return st.current_time(); }, stepper_);
-  }
+  // The step's ends, kept here (the observers' loops ask for them at every step) rather than
+  // visited. A failed step leaves them at the last accepted step, as the steppers do.
+  double previous_time() const { return previous_time_; }
+  double current_time() const { return current_time_; }
   const State& current_state() const {
     return std::visit([](const auto& st) -> const State& { return st.current_state(); }, stepper_);
   }
@@ -277,6 +278,7 @@ class DenseIntegrator {
   S system_;
   IntegratorSettings settings_;
   Steppers stepper_;
+  double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
 };
 
