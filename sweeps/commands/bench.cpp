@@ -2,6 +2,8 @@
 //   - ns per RHS evaluation of the full model (n from the case), ideal and with every
 //     perturbation on, and of the reduced model;
 //   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance;
+//   - the same run with each stepper (dopri5, dop853, rkf78), side by side in this process:
+//     CPU time (median of five alternated runs) and RHS calls;
 //   - the tangent dynamics of the full model (exact J·V): ns per call with k = 2 and k = n
 //     tangent vectors, and their RHS calls over the Fig. 4 run against the flow's (the tangent
 //     columns are under the step-size control too, tangent.hpp).
@@ -12,6 +14,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <vector>
 
@@ -28,6 +31,12 @@ namespace tether::commands {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -69,7 +78,8 @@ int bench(int argc, const char* const* argv) {
   if (cl.help) {
     std::cout << "tether bench [CASE.ini] [--key=value ...]\n"
                  "  Prints ns per RHS evaluation (full model ideal and with all perturbations, reduced model)\n"
-                 "  and the wall time of the Fig. 4 two-orbit run (initial.pitch_rate = 5e-5 unless set).\n";
+                 "  and the wall time of the Fig. 4 two-orbit run (initial.pitch_rate = 5e-5 unless set), and\n"
+                 "  that run's CPU time and RHS calls with each stepper, dopri5, dop853 and rkf78, side by side.\n";
     return 0;
   }
   Case c = cl.config;
@@ -109,6 +119,25 @@ int bench(int argc, const char* const* argv) {
                        c.output.interval, integrator_settings(c), [](double, const State&) { return true; });
     walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
   }
+  // The Fig. 4 run with each stepper, alternated so that a slow phase of the machine hits all.
+  struct StepperFigures {
+    StepperKind kind;
+    std::vector<double> cpu;
+    long calls = 0;
+  };
+  std::vector<StepperFigures> steppers = {{StepperKind::dopri5, {}}, {StepperKind::dop853, {}}, {StepperKind::rkf78, {}}};
+  for (int rep = 0; rep < 5; ++rep) {
+    for (StepperFigures& f : steppers) {
+      IntegratorSettings settings = integrator_settings(c);
+      settings.stepper = f.kind;
+      f.calls = 0;
+      const Counted<FullModel> counted{&ideal_model, &f.calls};
+      const double start = cpu_seconds();
+      integrate_observed(counted, ideal_model.initial_state(0.0, c.initial.pitch_rate), 0.0, c.output.duration,
+                         c.output.interval, settings, [](double, const State&) { return true; });
+      f.cpu.push_back(cpu_seconds() - start);
+    }
+  }
   // Tangent dynamics: k = 2 (the Lyapunov command's common case) and k = n (the spectrum).
   const State x_fig4 = ideal_model.initial_state(0.0, c.initial.pitch_rate);
   const Eigen::Index n = ideal_model.dimension();
@@ -135,7 +164,8 @@ int bench(int argc, const char* const* argv) {
   integrate_observed(counted_flow, x_fig4, 0.0, c.output.duration / 20.0, c.output.duration / 20.0,
                      integrator_settings(c), [](double, const State&) { return true; });
 
-  std::printf("tether bench (n = %d, rtol = %g, atol = %g)\n", c.model.nodes, c.integrator.rtol, c.integrator.atol);
+  std::printf("tether bench (n = %d, rtol = %g, atol = %g, stepper %s)\n", c.model.nodes, c.integrator.rtol,
+              c.integrator.atol, c.integrator.stepper.c_str());
   std::printf("  full model RHS, ideal:              %8.1f ns/call\n", t_ideal);
   std::printf("  full model RHS, all perturbations:  %8.1f ns/call  (%.2fx ideal)\n", t_all, t_all / t_ideal);
   for (const auto& [name, t] : singles)
@@ -143,6 +173,12 @@ int bench(int argc, const char* const* argv) {
   std::printf("  reduced model RHS:                  %8.1f ns/call\n", t_reduced);
   std::printf("  Fig. 4 run, %.0f s simulated:       %8.3f s wall, %ld RHS calls (%.1f ns/call incl. stepper)\n",
               c.output.duration, median(walls), calls, median(walls) / static_cast<double>(calls) * 1e9);
+  const double dopri5_cpu = median(steppers.front().cpu);
+  for (const StepperFigures& f : steppers) {
+    std::printf("    with %-7s                  %8.3f CPU-s (%.2fx dopri5), %ld RHS calls (%.2fx dopri5)\n",
+                to_string(f.kind), median(f.cpu), median(f.cpu) / dopri5_cpu, f.calls,
+                static_cast<double>(f.calls) / static_cast<double>(steppers.front().calls));
+  }
   for (const TangentFigures& f : tangents) {
     const long flow_calls = f.duration == c.output.duration ? calls : flow_short;
     std::printf("  tangent RHS, k = %3ld (exact J·V):   %8.1f ns/call  (%.1fx the ideal RHS); over %.0f s %ld calls, "
