@@ -183,8 +183,9 @@ std::vector<KeySpec> build_keys() {
       real("integrator", "max_step", "s", "largest step; 0 means unbounded", &C::integrator, &C::Integrator::max_step,
            0, inf),
       choice("integrator", "stepper",
-             "Dormand-Prince 5(4) or 8(5,3), both with dense output, or Fehlberg 7(8) (simulate and bench only)",
-             &C::integrator, &C::Integrator::stepper, {"dopri5", "dop853", "rkf78"}),
+             "Dormand-Prince 5(4) or 8(5,3), both with dense output; Fehlberg 7(8) (simulate and bench only); "
+             "the stiff Rosenbrock method RODAS with dense output (not lyapunov)",
+             &C::integrator, &C::Integrator::stepper, {"dopri5", "dop853", "rkf78", "rodas"}),
       integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
               &C::integrator, &C::Integrator::max_steps, 1, 2e9),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),

@@ -146,7 +146,7 @@ int lyapunov(int argc, const char* const* argv) {
     cli::print_keys(std::cout, Case{});
     return 0;
   }
-  require_dense_stepper(cl.config, "lyapunov");
+  require_dense_stepper<analysis::TangentSystem>(cl.config, "lyapunov");
   return with_model(cl, [&](const auto& model, const char* name) { return run(cl, model, name); });
 }
 

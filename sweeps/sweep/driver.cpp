@@ -81,6 +81,11 @@ struct Interruptible {
   {
     return model->check_state(x, t);
   }
+  auto jacobian(const State& x, double t) const  // for integrator.stepper = rodas
+    requires HasJacobian<M>
+  {
+    return model->jacobian(x, t);
+  }
 };
 
 // ---- per-model pieces ---------------------------------------------------------------------

@@ -1,4 +1,4 @@
-// The Rosenbrock method RODAS (rosenbrock.hpp): its order and its dense output's order on the
+// The Rosenbrock method RODAS (rosenbrock.hpp, integrator.stepper = rodas): its order and its dense output's order on the
 // Kepler problem, L-stability on a stiff linear system with a closed-form solution, and the
 // full model followed through a slack episode against a tight Dormand-Prince run.
 #include <catch2/catch.hpp>
@@ -8,7 +8,7 @@
 #include "tether/case.hpp"
 #include "tether/kepler.hpp"
 #include "tether/models/full_model.hpp"
-#include "tether/rosenbrock.hpp"
+#include "tether/integrator.hpp"
 
 using namespace tether;
 
@@ -60,7 +60,7 @@ TEST_CASE("RODAS has global order 4 on the Kepler problem", "[integrator][rosenb
   const double T = 0.37 * orbit.period();
   std::vector<double> h, error;
   for (int n : {80, 160, 320, 640}) {
-    Rodas<Kepler2D> stepper{IntegratorSettings{}};
+    auto stepper = DenseRodas<Kepler2D>::make(IntegratorSettings{});
     stepper.initialize(kepler_state(0.0), 0.0, T / n);
     for (int k = 0; k < n; ++k) stepper.step_exactly(Kepler2D{}, T / n);
     h.push_back(T / n);
@@ -76,7 +76,7 @@ TEST_CASE("RODAS's dense output has order 3", "[integrator][rosenbrock][converge
   // continuous extension of order 3 has a local error O(h⁴), the step's own end point O(h⁵).
   std::vector<double> h, error;
   for (double step : {0.4, 0.2, 0.1, 0.05}) {
-    Rodas<Kepler2D> stepper{IntegratorSettings{}};
+    auto stepper = DenseRodas<Kepler2D>::make(IntegratorSettings{});
     stepper.initialize(kepler_state(0.0), 0.0, step);
     stepper.step_exactly(Kepler2D{}, step);
     State x(4);
@@ -111,7 +111,7 @@ TEST_CASE("RODAS steps a stiff linear system by accuracy, not by stability", "[i
   const double t_end = 10.0;
   IntegratorSettings s;
   s.rtol = s.atol = 1e-8;
-  Rodas<Stiff> stepper(s);
+  auto stepper = DenseRodas<Stiff>::make(s);
   stepper.initialize(x0, 0.0, 1e-6);
   long steps = 0;
   while (stepper.current_time() < t_end) {
@@ -152,7 +152,7 @@ TEST_CASE("RODAS follows the full model through slack episodes and converges", "
   for (double tol : {1e-6, 1e-9}) {
     IntegratorSettings s;
     s.rtol = s.atol = tol;
-    Rodas<FullModel> stepper(s);
+    auto stepper = DenseRodas<FullModel>::make(s);
     stepper.initialize(x0, 0.0, 1e-3);
     long slack_steps = 0;
     while (stepper.current_time() < t_end) {
@@ -166,4 +166,18 @@ TEST_CASE("RODAS follows the full model through slack episodes and converges", "
   }
   INFO("position error " << errors[0] << " m at 1e-6, " << errors[1] << " m at 1e-9");
   CHECK(errors[1] < errors[0] / 30.0);
+}
+
+TEST_CASE("integrator.stepper = rodas is refused for a system without a Jacobian", "[integrator][rosenbrock]") {
+  struct Decay {
+    Eigen::Index dimension() const { return 1; }
+    void operator()(const State& x, State& dx, double) const { dx = -x; }
+  };
+  IntegratorSettings s;
+  s.stepper = StepperKind::rodas;
+  State x0 = State::Ones(1);
+  CHECK_FALSE(has_dense_output<Decay>(StepperKind::rodas));
+  CHECK(has_dense_output<FullModel>(StepperKind::rodas));
+  CHECK_THROWS_WITH(integrate_observed(Decay{}, x0, 0.0, 1.0, 0.5, s, [](double, const State&) { return true; }),
+                    Catch::Contains("rodas needs the system's Jacobian"));
 }

@@ -81,15 +81,15 @@ TEST_CASE("tether lyapunov writes both methods, histories and per-orbit values",
 
 namespace {
 // Largest |Δθ| over the section points of `case_file` at `values` (all regular), between the
-// case's own tolerance and `reference_tolerance`; every point must be ok and finite.
+// case with `options` and the reference, the case with `reference`; every point must be ok and
+// finite.
 double case_tolerance_error(const std::string& case_file, const std::string& values, const std::string& options,
-                            const std::string& reference_tolerance, std::size_t points, std::size_t samples) {
+                            const std::string& reference, std::size_t points, std::size_t samples) {
   const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/" + case_file;
-  const std::string common = " --analysis.values=" + values + " " + options + " --force -o ";
+  const std::string common = " --analysis.values=" + values + " ";
   const std::string loose = temp_path("case-tolerance.h5"), tight = temp_path("reference-tolerance.h5");
-  REQUIRE(run("bifurcation " + ini + common + loose) == 0);
-  REQUIRE(run("bifurcation " + ini + " --integrator.rtol=" + reference_tolerance +
-              " --integrator.atol=" + reference_tolerance + common + tight) == 0);
+  REQUIRE(run("bifurcation " + ini + common + options + " --force -o " + loose) == 0);
+  REQUIRE(run("bifurcation " + ini + common + reference + " --force -o " + tight) == 0);
   H5::H5File a(loose, H5F_ACC_RDONLY), b(tight, H5F_ACC_RDONLY);
   const std::vector<double> p = read_doubles(a, "/bifurcation/pitch"), q = read_doubles(b, "/bifurcation/pitch");
   REQUIRE(p.size() == points * samples);
@@ -115,7 +115,8 @@ double case_tolerance_error(const std::string& case_file, const std::string& val
 TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e-6 rad of a 1e-11 run",
           "[cli][bifurcation]") {
   // Reduced model, the whole 50 + 100 passages. Measured: 5.7e-8; at rtol 1e-5, 1.4e-6.
-  const double worst = case_tolerance_error("fig14_bifurcation.ini", "0.05,0.15,0.25,0.30", "", "1e-11", 4, 100);
+  const double worst = case_tolerance_error("fig14_bifurcation.ini", "0.05,0.15,0.25,0.30", "",
+                                            "--integrator.rtol=1e-11 --integrator.atol=1e-11", 4, 100);
   INFO("max |Δθ| between the case's tolerance and 1e-11: " << worst << " rad");
   CHECK(worst < 1e-6);
 }
@@ -127,8 +128,23 @@ TEST_CASE("Fig. 14 full-model case: its regular section points are within 1e-6 r
   // no accuracy. Measured: 1.6e-12 (at rtol 1e-4, 8e-13; at 1e-3, 2.2e-7: the tolerance
   // barely matters here, so the test guards the model and stepper; the choice of 1e-5 rests on
   // the whole diagram's comparison with 1e-6 in results/BENCHMARKS.md).
-  const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25",
-                                            "--analysis.transient_orbits=5 --analysis.samples=20", "1e-8", 3, 20);
+  const std::string passages = "--analysis.transient_orbits=5 --analysis.samples=20";
+  const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25", passages,
+                                            passages + " --integrator.rtol=1e-8 --integrator.atol=1e-8", 3, 20);
   INFO("max |Δθ| between the case's tolerance and 1e-8: " << worst << " rad");
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("Fig. 14 full-model case with RODAS at 1e-6: regular points within 1e-6 rad of a 1e-8 dopri5 run",
+          "[cli][bifurcation][rosenbrock]") {
+  // The stiff method's step is set by accuracy, so its tolerance matters, unlike dopri5's at
+  // these points: 1e-6 is the loosest decade that meets the requirement (measured: 7.4e-7 rad
+  // at worst over the three points; at e = 0.05 alone 2.5e-7, where 1e-5 gives 6.4e-6).
+  const std::string passages = "--analysis.transient_orbits=5 --analysis.samples=20";
+  const double worst = case_tolerance_error(
+      "fig14_bifurcation_full.ini", "0.05,0.15,0.25",
+      passages + " --integrator.stepper=rodas --integrator.rtol=1e-6 --integrator.atol=1e-6",
+      passages + " --integrator.rtol=1e-8 --integrator.atol=1e-8", 3, 20);
+  INFO("max |Δθ| between RODAS at 1e-6 and dopri5 at 1e-8: " << worst << " rad");
   CHECK(worst < 1e-6);
 }

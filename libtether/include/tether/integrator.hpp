@@ -1,7 +1,8 @@
 #pragma once
 // Integration driver over any tether::System: adaptive Dormand-Prince 5(4) with dense output
 // (the default) or Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, or Dormand-Prince
-// 8(5,3) with its 7th-order dense output (dop853.hpp).
+// 8(5,3) with its 7th-order dense output (dop853.hpp); and, for a system with a Jacobian, the
+// L-stable Rosenbrock method RODAS with dense output (rosenbrock.hpp), for stiff problems.
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
 // computed by ErrorChecker below, for every stepper.
@@ -22,11 +23,12 @@
 #include <variant>
 
 #include "tether/dop853.hpp"
+#include "tether/rosenbrock.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
 
-enum class StepperKind { dopri5, dop853, rkf78 };
+enum class StepperKind { dopri5, dop853, rkf78, rodas };
 
 // The case key's word for a stepper (integrator.stepper).
 inline const char* to_string(StepperKind k) {
@@ -34,6 +36,7 @@ inline const char* to_string(StepperKind k) {
     case StepperKind::dopri5: return "dopri5";
     case StepperKind::dop853: return "dop853";
     case StepperKind::rkf78: return "rkf78";
+    case StepperKind::rodas: return "rodas";
   }
   return "?";
 }
@@ -168,11 +171,27 @@ struct DenseDop853 : Dop853Dense<ErrorChecker, PiStepAdjuster> {
   }
 };
 
-// The dense steppers DenseIntegrator<S> can run: adding one is adding it to this list. S is
-// there for a stepper that needs more of the system than its RHS (a Jacobian: list it for the
-// systems that have one, e.g. with std::conditional_t on HasJacobian<S>).
+template <HasRosenbrockJacobian S>
+struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
+  using Rodas<S, ErrorChecker, PiStepAdjuster>::Rodas;
+  static constexpr StepperKind kind = StepperKind::rodas;
+  static DenseRodas make(const IntegratorSettings& s) {
+    return DenseRodas(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
+  }
+};
+
+// The dense steppers DenseIntegrator<S> can run: adding one is adding it to this list. RODAS
+// needs the system's Jacobian, so it is listed for the systems that have one.
 template <System S>
-using DenseSteppers = std::variant<DenseDopri5, DenseDop853>;
+struct DenseStepperList {
+  using type = std::variant<DenseDopri5, DenseDop853>;
+};
+template <HasRosenbrockJacobian S>
+struct DenseStepperList<S> {
+  using type = std::variant<DenseDopri5, DenseDop853, DenseRodas<S>>;
+};
+template <System S>
+using DenseSteppers = typename DenseStepperList<S>::type;
 
 namespace detail {
 
@@ -199,7 +218,9 @@ template <class Variant, std::size_t I = 0>
 Variant make_alternative(const IntegratorSettings& s) {
   if constexpr (I == std::variant_size_v<Variant>) {
     throw std::invalid_argument(std::string("integrator.stepper = ") + to_string(s.stepper) +
-                                " has no dense output: expected one of " + alternative_names<Variant>());
+                                (s.stepper == StepperKind::rodas ? " needs the system's Jacobian, which this one lacks"
+                                                                 : " has no dense output") +
+                                ": expected one of " + alternative_names<Variant>());
   } else {
     using T = std::variant_alternative_t<I, Variant>;
     if (T::kind == s.stepper) return Variant(std::in_place_index<I>, T::make(s));
@@ -209,7 +230,8 @@ Variant make_alternative(const IntegratorSettings& s) {
 
 }  // namespace detail
 
-// Whether DenseIntegrator<S> runs `kind`, and the words of those it runs ("dopri5 | dop853").
+// Whether DenseIntegrator<S> runs `kind`, and the words of those it runs ("dopri5 | dop853",
+// and "| rodas" for a system with a Jacobian).
 template <System S>
 bool has_dense_output(StepperKind kind) {
   return detail::has_alternative<DenseSteppers<S>>(kind);
@@ -303,6 +325,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
     return x;
   }
+  if (settings.stepper != StepperKind::rkf78) DenseIntegrator<S>(system, settings);  // throws: rodas without J
   // RKF78, which has no dense output, steps onto each output time. The controller is held by
   // reference so that a step cut short to land on an output time can be kept out of its
   // memory: that step's small error says nothing of the next one's.

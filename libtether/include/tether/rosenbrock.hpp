@@ -14,8 +14,10 @@
 // s = (τ − t)/h: x(τ) = (1 − s) x + s [x_new + (1 − s)(k_3 + s k_4)], with k_3, k_4 fixed
 // combinations of the g's (Hairer's rodas.f, CONTRO).
 //
-// Error control is the project's (integrator.hpp): ErrorChecker's per-component measure on
-// the error estimate and the PI step adjuster with q = 4. f_t is a forward difference in t (one
+// Error control is the project's (integrator.hpp, which instantiates this as DenseRodas, the
+// stepper integrator.stepper = rodas): ErrorChecker's per-component measure on the error
+// estimate g_6 and the PI step adjuster with q = 4, driven as controlled_runge_kutta drives
+// it; 500 rejected trials in one step throw odeint::step_adjustment_error. f_t is a forward difference in t (one
 // RHS call; exactly zero for an autonomous system). J comes from the system's jacobian(x, t):
 // a sparse matrix is factorised by KLU (sparse_lu.hpp), its symbolic analysis done once and
 // reused while the pattern stays the same (the full model's is fixed); a dense one by
@@ -28,17 +30,23 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <array>
+#include <concepts>
 #include <cmath>
 #include <limits>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
-#include "tether/integrator.hpp"
+#include <boost/numeric/odeint.hpp>
+
 #include "tether/sparse_lu.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
+
+namespace odeint = boost::numeric::odeint;
 
 namespace detail {
 
@@ -116,15 +124,23 @@ class RosenbrockSolver<Eigen::SparseMatrix<double>> {
 
 }  // namespace detail
 
-// RODAS as a dense-output stepper over a System with jacobian(x, t) (dense or sparse).
-template <HasJacobian S>
+// A system whose jacobian(x, t) is a dense Matrix or a SparseMatrix<double>.
+template <class S>
+concept HasRosenbrockJacobian =
+    HasJacobian<S> &&
+    (std::same_as<std::remove_cvref_t<decltype(std::declval<const S&>().jacobian(State(), 0.0))>, Matrix> ||
+     std::same_as<std::remove_cvref_t<decltype(std::declval<const S&>().jacobian(State(), 0.0))>,
+                  Eigen::SparseMatrix<double>>);
+
+// RODAS as a dense-output stepper over such a system, with an Odeint error checker and step
+// adjuster (the interface of controlled_runge_kutta's).
+template <HasRosenbrockJacobian S, class ErrorCheck, class StepAdjust>
 class Rodas {
  public:
   using Jacobian = std::remove_cvref_t<decltype(std::declval<const S&>().jacobian(State(), 0.0))>;
   static constexpr int order = 4, error_order = 3;
 
-  explicit Rodas(const IntegratorSettings& settings)
-      : checker_(settings.atol, settings.rtol), adjuster_(max_step_or_inf(settings)) {}
+  Rodas(const ErrorCheck& checker, const StepAdjust& adjuster) : checker_(checker), adjuster_(adjuster) {}
 
   void initialize(const State& x0, double t0, double dt0) {
     x_ = x0;
@@ -137,12 +153,11 @@ class Rodas {
     for (State& g : g_) g.resize(n);
   }
 
-  // One accepted step; returns (t_old, t_new). Throws IntegrationError when the step size
-  // control fails and std::domain_error when W is singular.
+  // One accepted step; returns (t_old, t_new). Throws odeint::step_adjustment_error after 500
+  // rejected trials and std::domain_error when W is singular.
   std::pair<double, double> do_step(const S& system) {
-    constexpr int max_rejections = 500;
-    for (int rejected = 0;; ++rejected) {
-      if (rejected == max_rejections) throw IntegrationError(t_, "step size control failed (500 rejected steps)");
+    odeint::failed_step_checker fail_checker;  // throws after 500 failed trials
+    for (;;) {
       if (!adjuster_.check_step_size_limit(dt_)) dt_ = adjuster_.get_max_dt();
       const double error = attempt(system, dt_);
       if (error <= 1.0) {
@@ -151,6 +166,7 @@ class Rodas {
         return {t_old_, t_};
       }
       dt_ = adjuster_.decrease_step(dt_, std::isfinite(error) ? error : 1e10, error_order);
+      fail_checker();
     }
   }
 
@@ -251,8 +267,8 @@ class Rodas {
     k4_ = d31 * g1 + d32 * g2 + d33 * g3 + d34 * g4 + d35 * g5;
   }
 
-  ErrorChecker checker_;
-  PiStepAdjuster adjuster_;
+  ErrorCheck checker_;
+  StepAdjust adjuster_;
   odeint::vector_space_algebra algebra_;
   detail::RosenbrockSolver<Jacobian> solver_;
   Jacobian jacobian_;
