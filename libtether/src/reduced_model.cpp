@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tether/constants.hpp"
+#include "tether/sin_cos.hpp"
 
 namespace tether {
 
@@ -79,7 +80,9 @@ Matrix ReducedModel::jacobian(const State& q, double t) const {
   return J;
 }
 
-double ReducedModel::section(const State& q, double t) const { return std::sin(true_anomaly(q, t)); }
+// sin_cos (sin_cos.hpp), not std::sin: the section is evaluated after every step, and glibc's sin was
+// 4% of the reduced sweep's instructions; their values differ by at most 2.3e-16.
+double ReducedModel::section(const State& q, double t) const { return sin_cos(true_anomaly(q, t)).sin; }
 
 double ReducedModel::true_anomaly(const State& q, double t) const { return circular_ ? p_.nu0 + circle_.nu_dot * t : q[4]; }
 

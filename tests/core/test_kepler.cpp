@@ -1,6 +1,8 @@
 // Kepler utilities against closed forms: vis-viva, angular momentum, Kepler's equation.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "tether/constants.hpp"
 #include "tether/kepler.hpp"
@@ -46,18 +48,54 @@ TEST_CASE("nu_ddot is the derivative of nu_dot along the orbit", "[kepler]") {
 
 TEST_CASE("AnomalyRates folds the constants without changing r, nu_dot, nu_ddot or mu/r^2", "[kepler]") {
   const double mu = constants::mu_earth;
+  // AnomalyRates takes sin ν and cos ν from sin_cos.hpp, the direct forms from glibc: they
+  // differ by up to eps (test below). Through w = 1 + e cos ν that is a relative e·eps/w in r,
+  // 2e·eps/w in ν̇ and μ/r², and in ν̈ = −2(μ/p³) e sin ν w³, relative to ν̇² = (μ/p³) w⁴,
+  // 2e·eps/w from sin ν plus (2e|sin ν|/w)(3e·eps/w) from w³: up to 40 eps near the apogee of
+  // e = 0.9. The rest is rounding: the folded constants are rounded once, the direct forms per call.
+  const double eps = 2.3e-16;
   for (double e : {0.0, 0.1, 0.3625, 0.9}) {
     const auto orbit = KeplerOrbit::from_perigee(mu, constants::earth_radius + 350e3, e, 0.0);
     const AnomalyRates rates(orbit);
     for (double nu : {0.0, 0.7, 2.0, 3.1, 5.5, 940.0}) {
       const AnomalyRates::Values v = rates(nu);
-      // a few roundings apart: the folded constants are rounded once, the direct forms per call
-      CHECK_THAT(v.radius, WithinRel(orbit.radius(nu), 4e-16));
-      CHECK_THAT(v.nu_dot, WithinRel(orbit.nu_dot(nu), 1e-15));
-      CHECK_THAT(v.nu_ddot, WithinAbs(orbit.nu_ddot(nu), 1e-15 * std::abs(orbit.nu_dot(nu) * orbit.nu_dot(nu))));
-      CHECK_THAT(v.mu_over_r2, WithinRel(mu / (orbit.radius(nu) * orbit.radius(nu)), 1e-15));
+      const double w = 1.0 + e * std::cos(nu), trig = e * eps / w;
+      CHECK_THAT(v.radius, WithinRel(orbit.radius(nu), 4e-16 + trig));
+      CHECK_THAT(v.nu_dot, WithinRel(orbit.nu_dot(nu), 1e-15 + 2.0 * trig));
+      CHECK_THAT(v.nu_ddot, WithinAbs(orbit.nu_ddot(nu), (1e-15 + 2.0 * trig + 2.0 * e * std::abs(std::sin(nu)) / w * 3.0 * trig) *
+                                                            std::abs(orbit.nu_dot(nu) * orbit.nu_dot(nu))));
+      CHECK_THAT(v.mu_over_r2, WithinRel(mu / (orbit.radius(nu) * orbit.radius(nu)), 1e-15 + 2.0 * trig));
     }
   }
+}
+
+TEST_CASE("sin_cos is within one ulp of 1 of glibc's sin and cos", "[kepler]") {
+  // glibc's are correctly rounded here (within 5.6e-17 of long-double references) and
+  // sin_cos.hpp's within 1.7e-16 (measured on 2e6 arguments), so they differ by at most 2.3e-16.
+  std::mt19937_64 random(14);
+  std::uniform_real_distribution<double> orbits(-2e4, 2e4), wide(-1e9, 1e9), small(-1e-3, 1e-3);
+  double worst = 0.0;
+  const auto check = [&](double x) {
+    const SinCos t = sin_cos(x);
+    worst = std::max({worst, std::abs(t.sin - std::sin(x)), std::abs(t.cos - std::cos(x))});
+  };
+  for (int i = 0; i < 100000; ++i) {
+    check(orbits(random));  // ν over the 150 to 3000 orbits of a sweep point
+    check(wide(random));
+    check(small(random));
+    check(std::round(orbits(random)) * (constants::pi / 2) + 1e-12 * small(random));  // near a zero of sin or cos
+  }
+  CHECK(worst <= 2.3e-16);
+  // Exact where the models need it: a circular orbit's constants come from ν = 0.
+  CHECK(sin_cos(0.0).sin == 0.0);
+  CHECK(sin_cos(0.0).cos == 1.0);
+  // Outside |x| < 2^30, and for NaN and infinities, std::sin and std::cos.
+  for (double x : {1073741824.0, -3e12, std::numeric_limits<double>::infinity()}) {
+    const SinCos t = sin_cos(x);
+    CHECK((t.sin == std::sin(x) || (std::isnan(t.sin) && std::isnan(std::sin(x)))));
+    CHECK((t.cos == std::cos(x) || (std::isnan(t.cos) && std::isnan(std::cos(x)))));
+  }
+  CHECK(std::isnan(sin_cos(std::numeric_limits<double>::quiet_NaN()).sin));
 }
 
 TEST_CASE("Kepler's equation is solved to machine precision", "[kepler]") {

@@ -31,6 +31,7 @@
 #include "tether/models/reduced_model.hpp"
 #include "tether/models/rigid_dumbbell.hpp"
 #include "tether/settings.hpp"
+#include "tether/sin_cos.hpp"
 
 // tether::analysis: algorithms over any System; each returns a result with a Status.
 #include "tether/analysis/equilibria.hpp"

@@ -13,6 +13,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "tether/sin_cos.hpp"
+
 namespace tether {
 
 using Vec3 = Eigen::Vector3d;
@@ -50,8 +52,9 @@ struct KeplerOrbit {
   double true_anomaly_at(double t, double nu0) const;  // ν(t) from ν(0) = ν0, via Kepler's equation
 };
 
-// r, ν̇, ν̈ and μ/r² at ν from one sine and one cosine, with the orbit's constants folded
-// in once (the reduced model's hot path: no division besides p / w, no square root).
+// r, ν̇, ν̈ and μ/r² at ν from one sine and one cosine (sin_cos.hpp: inline, within one ulp of
+// 1 of std::sin and std::cos), with the orbit's constants folded in once (the reduced model's
+// hot path: no division besides p / w, no square root, no library call).
 class AnomalyRates {
  public:
   struct Values {
@@ -63,9 +66,10 @@ class AnomalyRates {
   explicit AnomalyRates(const KeplerOrbit& o)
       : p_(o.p), e_(o.e), n_(std::sqrt(o.mu / (o.p * o.p * o.p))), mu_p2_(o.mu / (o.p * o.p)) {}
   Values operator()(double nu) const {
-    const double w = 1.0 + e_ * std::cos(nu);
+    const SinCos t = sin_cos(nu);  // inline: glibc's sincos call was 22% of the reduced Fig. 14 sweep
+    const double w = 1.0 + e_ * t.cos;
     const double w2 = w * w;
-    return {p_ / w, n_ * w2, -2.0 * n_ * n_ * e_ * std::sin(nu) * w2 * w, mu_p2_ * w2};
+    return {p_ / w, n_ * w2, -2.0 * n_ * n_ * e_ * t.sin * w2 * w, mu_p2_ * w2};
   }
 
  private:
