@@ -43,21 +43,27 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Best of 40 repetitions of `calls` calls of f, in ns per call.
+template <class F>
+double best_ns_per_call(F&& f, int calls) {
+  double best = INFINITY;
+  for (int rep = 0; rep < 40; ++rep) {
+    const auto start = Clock::now();
+    for (int k = 0; k < calls; ++k) f();
+    best = std::min(best, std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls);
+  }
+  return best;
+}
+
 template <class Model>
 double ns_per_rhs(const Model& model, const State& x0, int calls = 20000) {
   State x = x0, dx(x0.size());
   volatile double sink = 0.0;
-  double best = INFINITY;
-  for (int rep = 0; rep < 40; ++rep) {
-    const auto start = Clock::now();
-    for (int k = 0; k < calls; ++k) {
-      x[3] += 1e-12;  // keep the compiler from hoisting the call
-      model(x, dx, 0.0);
-      sink = sink + dx[4];
-    }
-    best = std::min(best, std::chrono::duration<double, std::nano>(Clock::now() - start).count() / calls);
-  }
-  return best;
+  return best_ns_per_call([&] {
+    x[3] += 1e-12;  // keep the compiler from hoisting the call
+    model(x, dx, 0.0);
+    sink = sink + dx[4];
+  }, calls);
 }
 
 template <class Model>
@@ -164,6 +170,17 @@ int bench(int argc, const char* const* argv) {
   integrate_observed(counted_flow, x_fig4, 0.0, c.output.duration / 20.0, c.output.duration / 20.0,
                      integrator_settings(c), [](double, const State&) { return true; });
 
+  // The parts of a RODAS step on the full model (rosenbrock.hpp): J, W's factorisation, a solve.
+  FullModel::SparseMatrix jacobian = ideal_model.jacobian(x_fig4, 0.0);
+  detail::RosenbrockSolver<FullModel::SparseMatrix> solver;
+  State rhs = State::Ones(x_fig4.size());
+  const double ns_jacobian = best_ns_per_call([&] { jacobian = ideal_model.jacobian(x_fig4, 0.0); }, 200);
+  const double ns_factorise = best_ns_per_call([&] { solver.factorise(jacobian, 1.0 / (0.25 * 4.0)); }, 200);
+  const double ns_solve = best_ns_per_call([&] {
+    rhs.setOnes();  // a fresh right-hand side each time, so that repeated solves cannot underflow
+    solver.solve(rhs);
+  }, 2000);
+
   std::printf("tether bench (n = %d, rtol = %g, atol = %g, stepper %s)\n", c.model.nodes, c.integrator.rtol,
               c.integrator.atol, c.integrator.stepper.c_str());
   std::printf("  full model RHS, ideal:              %8.1f ns/call\n", t_ideal);
@@ -186,6 +203,9 @@ int bench(int argc, const char* const* argv) {
                 static_cast<long>(f.k), f.ns, f.ns / t_ideal, f.duration, f.calls,
                 static_cast<double>(f.calls) / static_cast<double>(flow_calls), flow_calls);
   }
+  std::printf("  RODAS step parts, full model:       J %.1f us, KLU factorisation of I/(γh) − J %.1f us, "
+              "one solve %.1f us (a step: 1 J, 1 factorisation, 6 solves, 7 RHS calls)\n",
+              ns_jacobian / 1e3, ns_factorise / 1e3, ns_solve / 1e3);
   return 0;
 }
 
