@@ -203,8 +203,18 @@ TEST_CASE("a stepper a command cannot honour is refused with exit 2, and nothing
       CHECK(fs::is_empty(dir));  // no result, temporary or checkpoint
     }
   }
+  // rodas needs the integrated system's Jacobian: lyapunov's tangent flow has none.
+  for (const std::string model : {"full", "reduced"}) {
+    const auto r = run_tether("lyapunov --model.type=" + model + " --integrator.stepper=rodas -q -o " + dir + "/s.h5");
+    INFO(model << " model: " << r.output);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.output, Contains("integrator.stepper = rodas is not allowed for tether lyapunov: expected one of "
+                                  "dopri5 | dop853 (rodas needs the Jacobian of the system integrated"));
+    CHECK(fs::is_empty(dir));
+  }
   // The commands that step onto their output times, simulate and bench, honour rkf78; every
-  // command honours dop853 (here a short reduced-model section).
+  // command honours dop853, and the event-located ones but lyapunov rodas (here short
+  // reduced-model sections).
   const auto simulated = run_tether("simulate --model.type=reduced --integrator.stepper=rkf78 --output.duration=100 -q -o " +
                                     dir + "/r.h5");
   INFO(simulated.output);
@@ -213,4 +223,8 @@ TEST_CASE("a stepper a command cannot honour is refused with exit 2, and nothing
                                   "--analysis.samples=2 -q -o " + dir + "/d.h5");
   INFO(section.output);
   CHECK(section.status == 0);
+  const auto stiff = run_tether("poincare --model.type=reduced --integrator.stepper=rodas --analysis.transient_orbits=0 "
+                                "--analysis.samples=2 -q -o " + dir + "/rodas.h5");
+  INFO(stiff.output);
+  CHECK(stiff.status == 0);
 }
