@@ -44,6 +44,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include <array>
+#include <cstddef>
 #include <cmath>
 #include <utility>
 
@@ -200,6 +201,30 @@ class Dop853Dense {
   double current_time_step() const { return dt_; }  // the next trial step
 
  private:
+  // out = base + h Σ_j a[j] k[j] (base = nullptr: no base), in one pass over the components
+  // and in the order written. Eigen's evaluators of such 12-term expression sums stayed
+  // out-of-line calls (callgrind: 18% of the instructions of a reduced-model sweep). out
+  // never aliases an input (ivdep).
+  template <std::size_t N>
+  static void combine(State& out, const State* base, double h, const double (&a)[N], const State* const (&k)[N]) {
+    combine_terms(out, base, h, a, k, std::make_index_sequence<N>{});
+  }
+  template <std::size_t N, std::size_t... J>
+  static void combine_terms(State& out, const State* base, double h, const double (&a)[N],
+                            const State* const (&k)[N], std::index_sequence<J...>) {
+    const std::array<const double*, N> p = {k[J]->data()...};
+    double* o = out.data();
+    const Eigen::Index n = out.size();
+    if (base) {
+      const double* b = base->data();
+#pragma GCC ivdep
+      for (Eigen::Index i = 0; i < n; ++i) o[i] = b[i] + h * (... + (a[J] * p[J][i]));
+    } else {
+#pragma GCC ivdep
+      for (Eigen::Index i = 0; i < n; ++i) o[i] = h * (... + (a[J] * p[J][i]));
+    }
+  }
+
   // One trial of the step dt_ from (t_, x_): true and the step taken, or false and dt_ cut.
   template <class System>
   bool try_step(System& sys) {
@@ -211,39 +236,40 @@ class Dop853Dense {
     const double h = dt_, t = t_;
     const State& x = x_;
     std::array<State, 17>& k = k_;
-    y_ = x + h * (a21 * k[1]);
+    combine(y_, &x, h, {a21}, {&k[1]});
     sys(y_, k[2], t + c2 * h);
-    y_ = x + h * (a31 * k[1] + a32 * k[2]);
+    combine(y_, &x, h, {a31, a32}, {&k[1], &k[2]});
     sys(y_, k[3], t + c3 * h);
-    y_ = x + h * (a41 * k[1] + a43 * k[3]);
+    combine(y_, &x, h, {a41, a43}, {&k[1], &k[3]});
     sys(y_, k[4], t + c4 * h);
-    y_ = x + h * (a51 * k[1] + a53 * k[3] + a54 * k[4]);
+    combine(y_, &x, h, {a51, a53, a54}, {&k[1], &k[3], &k[4]});
     sys(y_, k[5], t + c5 * h);
-    y_ = x + h * (a61 * k[1] + a64 * k[4] + a65 * k[5]);
+    combine(y_, &x, h, {a61, a64, a65}, {&k[1], &k[4], &k[5]});
     sys(y_, k[6], t + c6 * h);
-    y_ = x + h * (a71 * k[1] + a74 * k[4] + a75 * k[5] + a76 * k[6]);
+    combine(y_, &x, h, {a71, a74, a75, a76}, {&k[1], &k[4], &k[5], &k[6]});
     sys(y_, k[7], t + c7 * h);
-    y_ = x + h * (a81 * k[1] + a84 * k[4] + a85 * k[5] + a86 * k[6] + a87 * k[7]);
+    combine(y_, &x, h, {a81, a84, a85, a86, a87}, {&k[1], &k[4], &k[5], &k[6], &k[7]});
     sys(y_, k[8], t + c8 * h);
-    y_ = x + h * (a91 * k[1] + a94 * k[4] + a95 * k[5] + a96 * k[6] + a97 * k[7] + a98 * k[8]);
+    combine(y_, &x, h, {a91, a94, a95, a96, a97, a98}, {&k[1], &k[4], &k[5], &k[6], &k[7], &k[8]});
     sys(y_, k[9], t + c9 * h);
-    y_ = x + h * (a101 * k[1] + a104 * k[4] + a105 * k[5] + a106 * k[6] + a107 * k[7] + a108 * k[8] + a109 * k[9]);
+    combine(y_, &x, h, {a101, a104, a105, a106, a107, a108, a109}, {&k[1], &k[4], &k[5], &k[6], &k[7], &k[8], &k[9]});
     sys(y_, k[10], t + c10 * h);
-    y_ = x + h * (a111 * k[1] + a114 * k[4] + a115 * k[5] + a116 * k[6] + a117 * k[7] + a118 * k[8] + a119 * k[9] +
-                  a1110 * k[10]);
+    combine(y_, &x, h, {a111, a114, a115, a116, a117, a118, a119, a1110},
+            {&k[1], &k[4], &k[5], &k[6], &k[7], &k[8], &k[9], &k[10]});
     sys(y_, k[11], t + c11 * h);
-    y_ = x + h * (a121 * k[1] + a124 * k[4] + a125 * k[5] + a126 * k[6] + a127 * k[7] + a128 * k[8] + a129 * k[9] +
-                  a1210 * k[10] + a1211 * k[11]);
+    combine(y_, &x, h, {a121, a124, a125, a126, a127, a128, a129, a1210, a1211},
+            {&k[1], &k[4], &k[5], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11]});
     sys(y_, k[12], t + h);
     // The 8th-order increment Σ b_j k_j, kept in r2 until the step is accepted.
     State& increment = r_[2];
-    increment = b1 * k[1] + b6 * k[6] + b7 * k[7] + b8 * k[8] + b9 * k[9] + b10 * k[10] + b11 * k[11] + b12 * k[12];
+    combine(increment, nullptr, 1.0, {b1, b6, b7, b8, b9, b10, b11, b12},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12]});
 
     boost::numeric::odeint::vector_space_algebra algebra;
-    err_ = h * (er1 * k[1] + er6 * k[6] + er7 * k[7] + er8 * k[8] + er9 * k[9] + er10 * k[10] + er11 * k[11] +
-                er12 * k[12]);
+    combine(err_, nullptr, h, {er1, er6, er7, er8, er9, er10, er11, er12},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12]});
     const double err5 = checker_.error(algebra, x, k[1], err_, h);
-    err_ = h * (increment - bhh1 * k[1] - bhh2 * k[9] - bhh3 * k[12]);
+    combine(err_, nullptr, h, {1.0, -bhh1, -bhh2, -bhh3}, {&increment, &k[1], &k[9], &k[12]});
     const double err3 = checker_.error(algebra, x, k[1], err_, h);
     const double denominator = err5 * err5 + 0.01 * err3 * err3;
     const double err = denominator > 0.0 ? err5 * err5 / std::sqrt(denominator) : 0.0;
@@ -261,23 +287,23 @@ class Dop853Dense {
     r_[2] = x_ - x_old_;
     r_[3] = h * k[1] - r_[2];
     r_[4] = r_[2] - h * k[13] - r_[3];
-    y_ = x_old_ + h * (a141 * k[1] + a147 * k[7] + a148 * k[8] + a149 * k[9] + a1410 * k[10] + a1411 * k[11] +
-                       a1412 * k[12] + a1413 * k[13]);
+    combine(y_, &x_old_, h, {a141, a147, a148, a149, a1410, a1411, a1412, a1413},
+            {&k[1], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13]});
     sys(y_, k[14], t + c14 * h);
-    y_ = x_old_ + h * (a151 * k[1] + a156 * k[6] + a157 * k[7] + a158 * k[8] + a1511 * k[11] + a1512 * k[12] +
-                       a1513 * k[13] + a1514 * k[14]);
+    combine(y_, &x_old_, h, {a151, a156, a157, a158, a1511, a1512, a1513, a1514},
+            {&k[1], &k[6], &k[7], &k[8], &k[11], &k[12], &k[13], &k[14]});
     sys(y_, k[15], t + c15 * h);
-    y_ = x_old_ + h * (a161 * k[1] + a166 * k[6] + a167 * k[7] + a168 * k[8] + a169 * k[9] + a1613 * k[13] +
-                       a1614 * k[14] + a1615 * k[15]);
+    combine(y_, &x_old_, h, {a161, a166, a167, a168, a169, a1613, a1614, a1615},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[13], &k[14], &k[15]});
     sys(y_, k[16], t + c16 * h);
-    r_[5] = h * (d41 * k[1] + d46 * k[6] + d47 * k[7] + d48 * k[8] + d49 * k[9] + d410 * k[10] + d411 * k[11] +
-                 d412 * k[12] + d413 * k[13] + d414 * k[14] + d415 * k[15] + d416 * k[16]);
-    r_[6] = h * (d51 * k[1] + d56 * k[6] + d57 * k[7] + d58 * k[8] + d59 * k[9] + d510 * k[10] + d511 * k[11] +
-                 d512 * k[12] + d513 * k[13] + d514 * k[14] + d515 * k[15] + d516 * k[16]);
-    r_[7] = h * (d61 * k[1] + d66 * k[6] + d67 * k[7] + d68 * k[8] + d69 * k[9] + d610 * k[10] + d611 * k[11] +
-                 d612 * k[12] + d613 * k[13] + d614 * k[14] + d615 * k[15] + d616 * k[16]);
-    r_[8] = h * (d71 * k[1] + d76 * k[6] + d77 * k[7] + d78 * k[8] + d79 * k[9] + d710 * k[10] + d711 * k[11] +
-                 d712 * k[12] + d713 * k[13] + d714 * k[14] + d715 * k[15] + d716 * k[16]);
+    combine(r_[5], nullptr, h, {d41, d46, d47, d48, d49, d410, d411, d412, d413, d414, d415, d416},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
+    combine(r_[6], nullptr, h, {d51, d56, d57, d58, d59, d510, d511, d512, d513, d514, d515, d516},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
+    combine(r_[7], nullptr, h, {d61, d66, d67, d68, d69, d610, d611, d612, d613, d614, d615, d616},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
+    combine(r_[8], nullptr, h, {d71, d76, d77, d78, d79, d710, d711, d712, d713, d714, d715, d716},
+            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
     k[1].swap(k[13]);  // FSAL: f(t_, x_) is the next step's first stage
     dt_ = adjuster_.increase_step(h, err, stepper_order_value);
     return true;
