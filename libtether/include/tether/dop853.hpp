@@ -14,9 +14,8 @@
 // Source of every coefficient: E. Hairer and G. Wanner's dop853.f / dop853.c (Université de
 // Genève, http://www.unige.ch/~hairer/software.html; the C version as distributed with
 // PyDSTool, PyDSTool/integrator/dop853.c), which implements Hairer, Nørsett & Wanner,
-// Solving Ordinary Differential Equations I, 2nd ed., Springer 1993, §II.5 (method, p. 181
-// and Table 5.2) and §II.6 (dense output, p. 194). The numbers are copied digit for digit;
-// the code around them is ours.
+// Solving Ordinary Differential Equations I, 2nd ed., Springer 1993, §II.5 (the method) and
+// §II.6 (dense output). The numbers are copied digit for digit; the code around them is ours.
 //
 // Error measure (our choice, documented): the two embedded error vectors, both times h,
 //   e5 = h Σ_j (b_j − b̂_j) k_j    (5th-order embedded solution; Hairer's er_j)
