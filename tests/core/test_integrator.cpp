@@ -11,27 +11,15 @@
 #include "tether/integrator.hpp"
 #include "tether/kepler.hpp"
 
+#include "kepler_problem.hpp"
+
 using namespace tether;
 
 namespace {
 
-// Planar two-body problem, μ = 1: state (x, y, vx, vy).
-struct Kepler2D {
-  Eigen::Index dimension() const { return 4; }
-  void operator()(const State& s, State& ds, double) const {
-    const double r3 = std::pow(s[0] * s[0] + s[1] * s[1], 1.5);
-    ds << s[2], s[3], -s[0] / r3, -s[1] / r3;
-  }
-};
-
-// The e = 0.3 Kepler orbit of Kepler2D, and its state at perigee.
-KeplerOrbit kepler_orbit() { return KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0); }
-State kepler_start() {
-  const auto start = kepler_orbit().state(0.0);
-  State s(4);
-  s << start.position.x(), start.position.y(), start.velocity.x(), start.velocity.y();
-  return s;
-}
+using testing::Kepler2D;
+using testing::kepler_orbit;
+State kepler_start() { return testing::kepler_state(0.0); }
 
 // Position error after 0.37 of an e = 0.3 orbit (an end point with no symmetry to hide
 // errors), with n fixed steps; the exact answer comes from Kepler's equation.
@@ -206,7 +194,7 @@ TEST_CASE("DenseIntegrator runs the stepper it is given, and refuses one without
   IntegratorSettings rkf;
   rkf.stepper = StepperKind::rkf78;
   CHECK_THROWS_WITH(DenseIntegrator<Kepler2D>(Kepler2D{}, rkf),
-                    "integrator.stepper = rkf78 has no dense output: expected one of dopri5 | dop853");
+                    "integrator.stepper = rkf78 has no dense output: expected one of dopri5 | dop853 | rodas");
   CHECK(has_dense_output<Kepler2D>(StepperKind::dop853));
   CHECK_FALSE(has_dense_output<Kepler2D>(StepperKind::rkf78));
 }

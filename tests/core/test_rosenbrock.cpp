@@ -10,36 +10,15 @@
 #include "tether/models/full_model.hpp"
 #include "tether/integrator.hpp"
 
+#include "kepler_problem.hpp"
+
 using namespace tether;
 
 namespace {
 
-// Planar two-body problem, μ = 1: state (x, y, vx, vy), with its Jacobian.
-struct Kepler2D {
-  Eigen::Index dimension() const { return 4; }
-  void operator()(const State& s, State& ds, double) const {
-    const double r3 = std::pow(s[0] * s[0] + s[1] * s[1], 1.5);
-    ds << s[2], s[3], -s[0] / r3, -s[1] / r3;
-  }
-  Matrix jacobian(const State& s, double) const {
-    const double r2 = s[0] * s[0] + s[1] * s[1], r3 = std::pow(r2, 1.5), r5 = r3 * r2;
-    Matrix j = Matrix::Zero(4, 4);
-    j(0, 2) = j(1, 3) = 1.0;
-    j(2, 0) = 3 * s[0] * s[0] / r5 - 1 / r3;
-    j(2, 1) = j(3, 0) = 3 * s[0] * s[1] / r5;
-    j(3, 1) = 3 * s[1] * s[1] / r5 - 1 / r3;
-    return j;
-  }
-};
-
-const KeplerOrbit orbit = KeplerOrbit::from_perigee(1.0, 1.0, 0.3, 0.0);
-
-State kepler_state(double t) {
-  const auto k = orbit.state(orbit.true_anomaly_at(t, 0.0));
-  State s(4);
-  s << k.position.x(), k.position.y(), k.velocity.x(), k.velocity.y();
-  return s;
-}
+using testing::Kepler2D;
+using testing::kepler_state;
+const KeplerOrbit orbit = testing::kepler_orbit();
 
 // Least-squares slope of log(error) against log(h).
 double slope(const std::vector<double>& h, const std::vector<double>& error) {
