@@ -35,6 +35,12 @@ void put_attribute(Object& obj, const std::string& name, const std::string& valu
   a.write(string_type(), value);
 }
 template <class Object>
+void put_attribute(Object& obj, const std::string& name, std::int64_t value) {
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_INT64, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_INT64, &value);
+}
+template <class Object>
 void put_attribute(Object& obj, const std::string& name, double value) {
   if (obj.attrExists(name)) obj.removeAttr(name);
   H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
@@ -297,6 +303,18 @@ void ResultFile::set_attribute(const std::string& object, const std::string& nam
   put_object_attribute(object, name, value);
 }
 
+void ResultFile::write_work_counters(const std::string& object, const WorkCounters& work) {
+  const std::pair<const char*, std::int64_t> counts[] = {{"rhs_calls", work.rhs_calls},
+                                                         {"accepted_steps", work.accepted_steps},
+                                                         {"rejected_steps", work.rejected_steps},
+                                                         {"jacobian_evaluations", work.jacobian_evaluations},
+                                                         {"factorisations", work.factorisations}};
+  for (const auto& [name, value] : counts) {
+    put_object_attribute(object, name, value);
+    put_object_attribute(object, std::string(name) + ".units", std::string("1"));
+  }
+}
+
 void ResultFile::set_attribute(const std::string& object, const std::string& name, double value) {
   put_object_attribute(object, name, value);
 }
@@ -360,6 +378,16 @@ void ResultFile::write_ints(const std::string& path, const std::vector<int>& val
   H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_INT, H5::DataSpace(1, &n));
   if (n) ds.write(values.data(), H5::PredType::NATIVE_INT);
   describe(ds, "", long_name);
+  attach(ds, dim, 0);
+}
+
+void ResultFile::write_counts(const std::string& path, const std::vector<std::int64_t>& values,
+                              const std::string& long_name, const std::string& dim) {
+  group_for(path);
+  const hsize_t n = values.size();
+  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_INT64, H5::DataSpace(1, &n));
+  if (n) ds.write(values.data(), H5::PredType::NATIVE_INT64);
+  describe(ds, "1", long_name);
   attach(ds, dim, 0);
 }
 

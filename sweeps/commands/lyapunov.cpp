@@ -50,6 +50,7 @@ void write_result(ResultFile& out, const std::string& group, const analysis::Lya
   out.set_attribute(group, "status", std::string(analysis::to_string(r.status)));
   out.set_attribute(group, "message", r.message);
   out.set_attribute(group, "blocks", static_cast<double>(r.blocks));
+  out.write_work_counters(group, r.work);
 }
 
 template <class Model>
@@ -124,6 +125,8 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                   "  batch-means errors are optimistic; compare several starts for a firm error bar)\n",
                   std::abs(spectrum.exponents[0] - pair.exponents[0]) / combined);
     }
+    std::printf("  work (%s): spectrum %s; two trajectories %s\n", c.integrator.stepper.c_str(),
+                to_string(spectrum.work).c_str(), to_string(pair.work).c_str());
   }
   const bool failed = spectrum.status == analysis::Status::integration_failed ||
                       pair.status == analysis::Status::integration_failed;

@@ -68,6 +68,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   out.set_attribute("/poincare", "orbital_period.units", std::string("s"));
   out.set_attribute("/poincare", "status", std::string(analysis::to_string(r.status)));
   out.set_attribute("/poincare", "message", r.message);
+  out.write_work_counters("/poincare", r.work);
   out.commit();
 
   if (!cl.quiet) {
@@ -81,6 +82,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
       std::printf("  first passage at t = %.1f s, last at t = %.1f s (%.2f orbits of %.1f s)\n", r.times.front(),
                   r.times.back(), r.times.back() / T, T);
     }
+    std::printf("  work: %s (%s)\n", to_string(r.work).c_str(), c.integrator.stepper.c_str());
   }
   if (r.status != analysis::Status::ok || static_cast<int>(n) < c.analysis.samples) {
     std::fprintf(stderr, "tether poincare: %s (%zu of %d passages recorded in %s)\n", r.message.c_str(), n,

@@ -100,6 +100,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   int status = 0;
   std::string failure;
   sweep::TimeProgress progress(0.0, c.output.duration, cl.quiet, "tether simulate: ");
+  WorkCounters work;
   try {
     integrate_observed(model, x0, 0.0, c.output.duration, c.output.interval, integrator_settings(c),
                        [&](double t, const State& x) {
@@ -118,7 +119,8 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                          lon.push_back(x_longitudinal);
                          progress.update(t);
                          return true;
-                       });
+                       },
+                       &work);
   } catch (const IntegrationError& e) {
     failure = e.what();
     status = 1;
@@ -128,6 +130,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   if (state) state->flush();
   if (extras) extras->flush();
   out.set_attribute("/", "status", failure.empty() ? std::string("ok") : "failed: " + failure);
+  out.write_work_counters("/timeseries", work);
   out.commit();
 
   const auto lateral_period = mean_period(upward_crossings(ts, lat));
@@ -138,6 +141,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
     if (lateral_period) std::printf("  lateral period (upward zero crossings of x):         %.2f s\n", *lateral_period);
     if (longitudinal_period)
       std::printf("  longitudinal period (upward zero crossings of d|ρ|/dt): %.2f s\n", *longitudinal_period);
+    std::printf("  work: %s (%s)\n", to_string(work).c_str(), c.integrator.stepper.c_str());
   }
   if (status) std::fprintf(stderr, "tether simulate: %s (the samples up to then are in %s)\n", failure.c_str(),
                            cl.output.c_str());

@@ -64,6 +64,28 @@ std::vector<int> read_ints(const H5::H5File& f, const std::string& path) {
   return v;
 }
 
+std::vector<std::int64_t> read_counts(const H5::H5File& f, const std::string& path) {
+  const H5::DataSet ds = f.openDataSet(path);
+  std::vector<std::int64_t> v(static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints()));
+  if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_INT64);
+  return v;
+}
+
+// The per-point counters, as datasets beside /bifurcation/status.
+struct CountColumn {
+  const char* name;
+  const char* long_name;
+  std::int64_t WorkCounters::*field;
+};
+constexpr CountColumn count_columns[] = {
+    {"rhs_calls", "right-hand-side evaluations of the point's integrations", &WorkCounters::rhs_calls},
+    {"accepted_steps", "accepted integration steps", &WorkCounters::accepted_steps},
+    {"rejected_steps", "rejected trial steps (error test failed)", &WorkCounters::rejected_steps},
+    {"jacobian_evaluations", "Jacobian evaluations (integrator.stepper = rodas)", &WorkCounters::jacobian_evaluations},
+    {"factorisations", "LU factorisations of I/(gamma h) - J (integrator.stepper = rodas)",
+     &WorkCounters::factorisations},
+};
+
 std::vector<std::string> read_strings(const H5::H5File& f, const std::string& path) {
   const H5::DataSet ds = f.openDataSet(path);
   const std::size_t n = static_cast<std::size_t>(ds.getSpace().getSimpleExtentNpoints());
@@ -129,7 +151,15 @@ void write_bifurcation(ResultFile& out, const SweepMeta& meta, const std::vector
     out.write_vector(group + "lyapunov_per_orbit", per_orbit, "1/orbit",
                      "largest Lyapunov exponent times the orbital period", coord);
   }
+  WorkCounters total;
+  for (const CountColumn& column : count_columns) {
+    std::vector<std::int64_t> counts;
+    for (const PointRecord& r : records) counts.push_back(r.work.*column.field);
+    out.write_counts(group + column.name, counts, column.long_name, coord);
+  }
+  for (const PointRecord& r : records) total += r.work;
   const std::string g = "/bifurcation";
+  out.write_work_counters(g, total);
   out.set_attribute(g, "parameter", meta.parameter);
   out.set_attribute(g, "case_hash", hex(meta.case_hash));
   out.set_attribute(g, "points", static_cast<double>(meta.points));
@@ -198,6 +228,12 @@ BifurcationFile read_bifurcation(const std::string& path) {
       r.lyapunov = m.lyapunov ? lyapunov[i] : std::numeric_limits<double>::quiet_NaN();
       r.message = message[i];
       b.records.push_back(std::move(r));
+    }
+    for (const CountColumn& column : count_columns) {  // absent from files written before the counters: 0
+      if (!f.nameExists(group + column.name)) continue;
+      const std::vector<std::int64_t> counts = read_counts(f, group + column.name);
+      if (counts.size() != n) throw OutputError("its /bifurcation datasets have inconsistent sizes");
+      for (std::size_t i = 0; i < n; ++i) b.records[i].work.*column.field = counts[i];
     }
   } catch (const H5::Exception& e) {
     throw OutputError("cannot read " + path + " as a tether bifurcation file: " + e.getDetailMsg());

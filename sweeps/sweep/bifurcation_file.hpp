@@ -16,8 +16,12 @@
 //   /bifurcation/orbital_period  Kepler period of the point's orbit [s]
 //   /bifurcation/lyapunov        largest Lyapunov exponent [1/s] (analysis.lyapunov = true)
 //   /bifurcation/lyapunov_per_orbit  the same times the orbital period [1/orbit]
+//   /bifurcation/{rhs_calls, accepted_steps, rejected_steps, jacobian_evaluations,
+//                 factorisations}  each point's work counters (work_counters.hpp) [1], int64,
+//                 over its orbit diagram and its λ1 integration
 // Group attributes: parameter, case_hash, points (whole grid), samples, shard ("K/N";
-// "1/1" for a whole sweep), seeding, continuation_block, transient_orbits, lyapunov, section.
+// "1/1" for a whole sweep), seeding, continuation_block, transient_orbits, lyapunov, section,
+// and the work counters summed over the file's points (ResultFile::write_work_counters).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -21,7 +21,7 @@ namespace {
 
 constexpr std::uint32_t record_magic = 0x54505452u;
 constexpr std::size_t frame_overhead = 4 + 4 + 8;
-constexpr const char* header_magic = "tether bifurcation checkpoint 1\n";
+constexpr const char* header_magic = "tether bifurcation checkpoint 2\n";
 
 class Writer {
  public:
@@ -93,6 +93,9 @@ std::string encode_payload(const PointRecord& r) {
   w.put(r.orbital_period);
   w.put(r.final_state);
   w.put(r.message);
+  for (const std::int64_t count : {r.work.rhs_calls, r.work.accepted_steps, r.work.rejected_steps,
+                                   r.work.jacobian_evaluations, r.work.factorisations})
+    w.put(count);
   return std::move(w.bytes());
 }
 
@@ -110,6 +113,9 @@ PointRecord decode_payload(const char* data, std::size_t size) {
   in.get(r.orbital_period);
   in.get(r.final_state);
   in.get(r.message);
+  for (std::int64_t* count : {&r.work.rhs_calls, &r.work.accepted_steps, &r.work.rejected_steps,
+                              &r.work.jacobian_evaluations, &r.work.factorisations})
+    in.get(*count);
   if (!in.done()) throw CheckpointError("payload has trailing bytes");
   return r;
 }

@@ -2,12 +2,13 @@
 // Results of one grid point, and the append-only checkpoint file that keeps them.
 //
 // File "<output>.checkpoint" (and "<output>.checkpoint.<rank>" for MPI ranks > 0):
-//   header   "tether bifurcation checkpoint 1\ncase_hash <16 hex>\npoints <n>\nsamples <N>\n\n"
+//   header   "tether bifurcation checkpoint 2\ncase_hash <16 hex>\npoints <n>\nsamples <N>\n\n"
 //   records  one per completed grid point, appended as it finishes, each
 //            u32 magic 0x54505452 ("RTPT"), u32 payload length L, L payload bytes,
 //            u64 FNV-1a 64 checksum of the payload
 // All numbers are little-endian, doubles are IEEE-754 bit patterns (so resumed results are
-// the same bits). The payload is PointRecord, field by field (encode_payload()).
+// the same bits). The payload is PointRecord, field by field (encode_payload()). Version 2
+// added the work counters; a version-1 checkpoint is refused as another format.
 //
 // Reading: a header for another case or grid (hash, points, samples) is refused. A
 // record cut short at the end of the file (a kill -9 mid-write) is discarded with a
@@ -36,6 +37,7 @@ struct PointRecord {
   double orbital_period = std::numeric_limits<double>::quiet_NaN();  // of the point's orbit [s]
   std::vector<double> final_state;          // the continuation seed (empty unless ok)
   std::string message;
+  WorkCounters work;                        // of the point's integrations (diagram and λ1)
 };
 
 // Bad input (exit status 2): a checkpoint from another case, or a corrupt one.

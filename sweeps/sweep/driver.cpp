@@ -171,6 +171,7 @@ Outcome compute_point(const Case& base, const Grid& grid, std::size_t index, con
     const IntegratorSettings settings = integrator_settings(c);
     const analysis::OrbitDiagramPoint p =
         analysis::orbit_diagram_point(sys, r.parameter, x0, 0.0, pitch_observable, settings, options);
+    r.work = p.work;
     if (stopping()) {
       out.interrupted = true;
       return out;
@@ -192,6 +193,7 @@ Outcome compute_point(const Case& base, const Grid& grid, std::size_t index, con
       lo.history_stride = std::numeric_limits<long>::max();  // only the final value is kept
       const analysis::LyapunovResult l =
           analysis::largest_lyapunov_two_trajectory(sys, p.final_state, p.final_time, settings, lo);
+      r.work += l.work;
       if (stopping()) {
         out.interrupted = true;
         return out;
@@ -532,6 +534,10 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
                 req.shard ? (", shard " + req.shard->text()).c_str() : "", records.size() - failed, failed,
                 static_cast<std::size_t>(computed), progress.elapsed(), threads, threads == 1 ? "" : "s", mpi.size(),
                 mpi.size() == 1 ? "" : "s", req.output.c_str());
+    WorkCounters work;
+    for (const PointRecord& r : records) work += r.work;
+    std::printf("  work over the %zu points: %s (%s; per point in /bifurcation/rhs_calls, ...)\n", records.size(),
+                to_string(work).c_str(), c.integrator.stepper.c_str());
     if (failed) std::printf("  failed points are listed in /bifurcation/status and /bifurcation/message\n");
   }
   return 0;

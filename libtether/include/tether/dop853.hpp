@@ -198,6 +198,7 @@ class Dop853Dense {
   const State& previous_state() const { return x_old_; }
   double previous_time() const { return t_old_; }
   double current_time_step() const { return dt_; }  // the next trial step
+  long rejected_steps() const { return rejected_; }  // trials that failed the error test
 
  private:
   // One trial of the step dt_ from (t_, x_): true and the step taken, or false and dt_ cut.
@@ -249,6 +250,7 @@ class Dop853Dense {
     const double err = denominator > 0.0 ? err5 * err5 / std::sqrt(denominator) : 0.0;
     if (err > 1.0) {  // as controlled_runge_kutta: a NaN error is accepted, and the caller sees the NaN state
       dt_ = adjuster_.decrease_step(h, err, error_order_value);
+      ++rejected_;
       return false;
     }
 
@@ -291,6 +293,7 @@ class Dop853Dense {
   std::array<State, 9> r_;        // r_[2..8]: the dense output's coefficients (r1 = y_n)
   double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0;
   bool derivative_ready_ = false;  // k_[1] = f(t_, x_)
+  long rejected_ = 0;
 };
 
 }  // namespace tether

@@ -6,6 +6,8 @@
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
 // computed by ErrorChecker below, for every stepper.
+// Every integration counts its work (work_counters.hpp): DenseIntegrator::counters() and
+// integrate_observed's `work` argument.
 // A step failure, a non-finite state or an exhausted step budget (max_steps attempted steps
 // in one integration: a failure, never a hang) raises IntegrationError naming the time and
 // the cause.
@@ -13,6 +15,7 @@
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -25,6 +28,7 @@
 #include "tether/dop853.hpp"
 #include "tether/rosenbrock.hpp"
 #include "tether/system.hpp"
+#include "tether/work_counters.hpp"
 
 namespace tether {
 
@@ -162,11 +166,63 @@ Controlled<Stepper> make_controlled(const IntegratorSettings& s) {
 // calc_state, current_state, previous_state, current_time, previous_time) with the
 // StepperKind that selects it and a factory from the settings, so that DenseIntegrator can
 // choose one at run time.
-struct DenseDopri5
-    : odeint::dense_output_runge_kutta<Controlled<Dopri5>, odeint::explicit_controlled_stepper_fsal_tag> {
-  using dense_output_runge_kutta::dense_output_runge_kutta;
+class DenseDopri5 {
+ public:
   static constexpr StepperKind kind = StepperKind::dopri5;
-  static DenseDopri5 make(const IntegratorSettings& s) { return DenseDopri5(make_controlled<Dopri5>(s)); }
+  static DenseDopri5 make(const IntegratorSettings& s) { return DenseDopri5(make_controlled<Dopri5>(s), max_step_or_inf(s)); }
+
+  // Odeint's dense_output_runge_kutta<Controlled<Dopri5>, explicit_controlled_stepper_fsal_tag>,
+  // the same calls in the same order (hence the same bits), which also counts its rejected
+  // trial steps: Odeint's keeps its controller, and so that count, to itself. max_dt is the
+  // controller's: a trial beyond it is cut before any stage, which is no rejection.
+  DenseDopri5(const Controlled<Dopri5>& stepper, double max_dt) : stepper_(stepper), max_dt_(max_dt) {}
+
+  void initialize(const State& x0, double t0, double dt0) {
+    x_[0] = x0;
+    for (State* v : {&x_[1], &dxdt_[0], &dxdt_[1]}) v->resize(x0.size());
+    current_ = 0;
+    t_ = t_old_ = t0;
+    dt_ = dt0;
+    derivative_ready_ = false;
+  }
+  template <class System>
+  std::pair<double, double> do_step(System system) {
+    if (!derivative_ready_) {
+      typename odeint::unwrap_reference<System>::type& sys = system;
+      sys(x_[current_], dxdt_[current_], t_);
+      derivative_ready_ = true;
+    }
+    odeint::failed_step_checker fail_checker;  // throws after 500 trials, as Odeint's
+    t_old_ = t_;
+    for (;;) {
+      const bool cut = !(std::abs(dt_) <= max_dt_);  // the controller's check_step_size_limit
+      const odeint::controlled_step_result result =
+          stepper_.try_step(system, x_[current_], dxdt_[current_], t_, x_[1 - current_], dxdt_[1 - current_], dt_);
+      fail_checker();
+      if (result == odeint::success) break;
+      if (!cut) ++rejected_;
+    }
+    current_ = 1 - current_;
+    return {t_old_, t_};
+  }
+  void calc_state(double t, State& x) const {
+    stepper_.stepper().calc_state(t, x, x_[1 - current_], dxdt_[1 - current_], t_old_, x_[current_], dxdt_[current_], t_);
+  }
+  const State& current_state() const { return x_[current_]; }
+  const State& previous_state() const { return x_[1 - current_]; }
+  double current_time() const { return t_; }
+  double previous_time() const { return t_old_; }
+  double current_time_step() const { return dt_; }
+  long rejected_steps() const { return rejected_; }
+
+ private:
+  Controlled<Dopri5> stepper_;
+  double max_dt_;
+  std::array<State, 2> x_, dxdt_;  // x_[current_] is the current state, the other the previous one
+  int current_ = 0;
+  double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0;
+  bool derivative_ready_ = false;
+  long rejected_ = 0;
 };
 
 struct DenseDop853 : Dop853Dense<ErrorChecker, PiStepAdjuster> {
@@ -247,9 +303,29 @@ std::string dense_stepper_names() {
   return detail::alternative_names<DenseSteppers<S>>();
 }
 
+// The system as the steppers see it: every call counted, through a pointer to the counter of
+// the integrator that owns the system (the system itself is a const value, copied freely).
+// One increment per call; the call itself is forwarded, and inlined as before.
+template <System S>
+struct CountingSystem {
+  const S* system;
+  std::int64_t* calls;
+  void operator()(const State& x, State& dxdt, double t) const {
+    ++*calls;
+    (*system)(x, dxdt, t);
+  }
+  Eigen::Index dimension() const { return system->dimension(); }
+  decltype(auto) jacobian(const State& x, double t) const
+    requires HasJacobian<S>
+  {
+    return system->jacobian(x, t);
+  }
+};
+
 // Adaptive stepping with dense output: the building block of observers and events. The
 // stepper is settings.stepper, one of DenseSteppers<S> (std::invalid_argument otherwise,
 // e.g. for rkf78, which has no dense output); each call is one std::visit, no allocation.
+// counters() is the work since construction, over every initialize().
 template <System S>
 class DenseIntegrator {
  public:
@@ -259,6 +335,7 @@ class DenseIntegrator {
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
   // new integrator would, whatever the step-size memory of the run before.
   void initialize(const State& x, double t) {
+    finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
     stepper_ = detail::make_alternative<Steppers>(settings_);
     std::visit([&](auto& st) { st.initialize(x, t, settings_.initial_step); }, stepper_);
     previous_time_ = current_time_ = t;
@@ -270,7 +347,8 @@ class DenseIntegrator {
     if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
     try {
       std::tie(previous_time_, current_time_) =
-          std::visit([&](auto& st) { return st.do_step(std::cref(system_)); }, stepper_);
+          std::visit([&](auto& st) { return st.do_step(CountingSystem<S>{&system_, &rhs_calls_}); }, stepper_);
+      ++accepted_steps_;
     } catch (const odeint::odeint_error& e) {
       throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
     } catch (const std::domain_error& e) {
@@ -301,20 +379,46 @@ class DenseIntegrator {
   }
   const S& system() const { return system_; }
 
+  // The work since construction: RHS calls and accepted steps counted here, rejected steps,
+  // Jacobians and factorisations by the steppers.
+  WorkCounters counters() const {
+    WorkCounters w = finished_ + stepper_work();
+    w.rhs_calls += rhs_calls_;
+    w.accepted_steps += accepted_steps_;
+    return w;
+  }
+
  private:
   using Steppers = DenseSteppers<S>;
+  WorkCounters stepper_work() const {
+    return std::visit(
+        [](const auto& st) {
+          WorkCounters w;
+          w.rejected_steps = st.rejected_steps();
+          if constexpr (requires { st.factorisations(); }) {
+            w.jacobian_evaluations = st.jacobian_evaluations();
+            w.factorisations = st.factorisations();
+          }
+          return w;
+        },
+        stepper_);
+  }
+
   S system_;
   IntegratorSettings settings_;
   Steppers stepper_;
   double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
+  std::int64_t rhs_calls_ = 0, accepted_steps_ = 0;
+  WorkCounters finished_;  // of the steppers replaced by initialize()
 };
 
 // Integrates from (x0, t0) to t_end and calls observe(t, x) at t0, t0 + dt, ... <= t_end.
-// observe may return false to stop early. Returns the final observed state.
+// observe may return false to stop early. Returns the final observed state. With `work`, the
+// run's work counters are stored there, also when the run stops with an exception.
 template <System S, class Observer>
 State integrate_observed(const S& system, const State& x0, double t0, double t_end, double dt,
-                         const IntegratorSettings& settings, Observer&& observe) {
+                         const IntegratorSettings& settings, Observer&& observe, WorkCounters* work = nullptr) {
   if (!(dt > 0.0)) throw std::invalid_argument("output interval must be positive");
   const double intervals = std::floor((t_end - t0) / dt + 1e-9);
   if (!(intervals >= 0.0 && intervals < 1e15)) throw std::invalid_argument("output sample count out of range");
@@ -322,6 +426,13 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   State x = x0;
   if (has_dense_output<S>(settings.stepper)) {
     DenseIntegrator<S> integrator(system, settings);
+    struct Report {  // stores the counts on every way out
+      const DenseIntegrator<S>& integrator;
+      WorkCounters* work;
+      ~Report() {
+        if (work) *work = integrator.counters();
+      }
+    } report{integrator, work};
     integrator.initialize(x0, t0);
     for (long k = 0; k < count; ++k) {
       const double t = t0 + static_cast<double>(k) * dt;
@@ -335,7 +446,17 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   // RKF78, which has no dense output, steps onto each output time. The controller is held by
   // reference so that a step cut short to land on an output time can be kept out of its
   // memory: that step's small error says nothing of the next one's.
-  PiStepAdjuster adjuster(max_step_or_inf(settings));
+  WorkCounters counted;
+  struct Report {
+    const WorkCounters& counted;
+    WorkCounters* work;
+    ~Report() {
+      if (work) *work = counted;
+    }
+  } report{counted, work};
+  const CountingSystem<S> counting{&system, &counted.rhs_calls};
+  const double max_dt = max_step_or_inf(settings);
+  PiStepAdjuster adjuster(max_dt);
   odeint::controlled_runge_kutta<Rkf78, ErrorChecker, std::reference_wrapper<PiStepAdjuster>> controlled(
       ErrorChecker(settings.atol, settings.rtol), std::ref(adjuster));
   double t = t0;
@@ -351,12 +472,15 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
         const bool last = trial == t_next - t, cut = trial < h;  // cut: shortened to land on t_next
         const PiStepAdjuster memory = adjuster;
         if (++steps > settings.max_steps) throw step_budget_exhausted(t, settings.max_steps);
-        if (controlled.try_step(std::cref(system), x, t, trial) == odeint::fail) {
+        const bool cut_to_max = !(std::abs(trial) <= max_dt);  // cut before any stage: no rejection
+        if (controlled.try_step(counting, x, t, trial) == odeint::fail) {
+          if (!cut_to_max) ++counted.rejected_steps;
           if (++rejected > 500) throw IntegrationError(t, "step size control failed (500 rejected steps)");
           h = trial;
           continue;
         }
         rejected = 0;
+        ++counted.accepted_steps;
         // On success try_step leaves the controller's proposal for the next step in trial.
         if (!last) {
           h = trial;

@@ -154,8 +154,10 @@ class Rodas {
   }
 
   // One accepted step; returns (t_old, t_new). Throws odeint::step_adjustment_error after 500
-  // rejected trials and std::domain_error when W is singular.
-  std::pair<double, double> do_step(const S& system) {
+  // rejected trials and std::domain_error when W is singular. `system` is S or a wrapper that
+  // forwards S's call and jacobian (DenseIntegrator's call counter).
+  template <class F>
+  std::pair<double, double> do_step(const F& system) {
     odeint::failed_step_checker fail_checker;  // throws after 500 failed trials
     for (;;) {
       if (!adjuster_.check_step_size_limit(dt_)) dt_ = adjuster_.get_max_dt();
@@ -166,12 +168,14 @@ class Rodas {
         return {t_old_, t_};
       }
       dt_ = adjuster_.decrease_step(dt_, std::isfinite(error) ? error : 1e10, error_order);
+      ++rejected_;
       fail_checker();
     }
   }
 
   // One step of exactly h, accepted whatever its error (fixed-step use: order measurements).
-  void step_exactly(const S& system, double h) {
+  template <class F>
+  void step_exactly(const F& system, double h) {
     attempt(system, h);
     have_jacobian_ = false;
     accept(h);
@@ -189,6 +193,8 @@ class Rodas {
   double previous_time() const { return t_old_; }
   double current_time_step() const { return dt_; }
   long jacobian_evaluations() const { return jacobians_; }
+  long factorisations() const { return factorisations_; }  // of W: one per trial step
+  long rejected_steps() const { return rejected_; }
 
  private:
   // Coefficients (rodas.f, METH = 1; Boost.Odeint's default_rosenbrock_coefficients).
@@ -215,7 +221,8 @@ class Rodas {
                           d34 = 0.2476722511418386e+02, d35 = -0.6594389125716872e+01;
 
   // One trial step of size h from (t_, x_) into x_new_; returns the error measure (≤ 1 accepts).
-  double attempt(const S& system, double h) {
+  template <class F>
+  double attempt(const F& system, double h) {
     auto& [g1, g2, g3, g4, g5, g6] = g_;
     if (!have_jacobian_) {  // J, f and f_t at the step's start are kept across rejections
       system(x_, f_, t_);
@@ -227,6 +234,7 @@ class Rodas {
       have_jacobian_ = true;
     }
     solver_.factorise(jacobian_, 1.0 / (gamma * h));
+    ++factorisations_;
     const double inv_h = 1.0 / h;
     g1 = f_ + (d[0] * h) * f_t_;
     solver_.solve(g1);
@@ -273,7 +281,7 @@ class Rodas {
   detail::RosenbrockSolver<Jacobian> solver_;
   Jacobian jacobian_;
   bool have_jacobian_ = false;
-  long jacobians_ = 0;
+  long jacobians_ = 0, factorisations_ = 0, rejected_ = 0;
   State x_, x_old_, x_new_, stage_, f_, f_t_, work_, k3_, k4_;
   std::array<State, 6> g_;
   double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0, last_dt_ = 1.0;

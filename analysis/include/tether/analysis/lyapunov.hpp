@@ -90,6 +90,10 @@ struct LyapunovResult {
   double final_time = std::numeric_limits<double>::quiet_NaN();
   Status status = Status::ok;
   std::string message;
+  // Of every integration: the trajectory's over the transient, then the augmented system's
+  // (trajectory with tangent vectors, or the pair of trajectories), whose RHS calls each
+  // cost one call of the system and, for the spectrum, a tangent product.
+  WorkCounters work;
 };
 
 namespace detail {
@@ -232,18 +236,20 @@ template <System S>
 bool run_transient(const S& sys, State& x, double& t, double duration, const IntegratorSettings& settings,
                    LyapunovResult& r) {
   if (duration <= 0.0) return true;
+  DenseIntegrator<S> integrator(sys, settings);
   try {
-    DenseIntegrator<S> integrator(sys, settings);
     integrator.initialize(x, t);
     State out;
     advance_to(integrator, t + duration, out);
     x = out;
     t += duration;
+    r.work += integrator.counters();
     return true;
   } catch (const IntegrationError& e) {
     r.status = Status::integration_failed;
     r.message = std::string("during the transient: ") + e.what();
     r.final_time = e.time();
+    r.work += integrator.counters();
     return false;
   }
 }
@@ -310,6 +316,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
   } catch (const IntegrationError& e) {
     detail::mark_integration_failed(result, e.what());
   }
+  result.work += integrator.counters();
   result.final_state = y.head(n);
   result.final_time = t;
   recorder.finish(result, options.tolerance);
@@ -378,6 +385,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
   } catch (const IntegrationError& e) {
     detail::mark_integration_failed(result, e.what());
   }
+  result.work += integrator.counters();
   result.final_state = y.head(n);
   result.final_time = t;
   recorder.finish(result, options.tolerance);

@@ -57,6 +57,7 @@ struct OrbitDiagramPoint {
   double final_time = std::numeric_limits<double>::quiet_NaN();
   Status status = Status::ok;
   std::string message;
+  WorkCounters work;      // of the point's integration (transient and recorded passages)
 };
 
 struct OrbitDiagramResult {
@@ -105,6 +106,7 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
   scan.transient_crossings = options.transient_crossings;
   scan.t_max = t0 + options.max_duration;
   const PoincareResult crossings = poincare_section(sys, x0, t0, settings, scan);
+  point.work = crossings.work;
 
   point.recorded = static_cast<long>(crossings.times.size());
   for (long i = 0; i < point.recorded; ++i) {

@@ -113,6 +113,7 @@ struct PeriodicOrbitResult {
   int iterations = 0;             // Newton steps taken
   Status status = Status::ok;
   std::string message;
+  WorkCounters work;              // of every segment integrated (trajectory with its variational matrix)
 
   // Largest |μ|; the orbit is linearly stable (for a conservative system: elliptic) when it is ≤ 1 + tol.
   double spectral_radius() const { return multipliers.size() ? multipliers.cwiseAbs().maxCoeff() : 0.0; }
@@ -191,6 +192,7 @@ struct Segment {
   Matrix dp;
   Status status = Status::ok;
   std::string message;
+  WorkCounters work;  // of the segment's integration
 };
 
 template <System S>
@@ -199,8 +201,8 @@ Segment flow_segment(const S& sys, const State& x, double t_begin, double t_end,
   Segment seg;
   const Eigen::Index n = sys.dimension();
   const TangentSystem<S> tangent(sys, n, opt.fd_scale);
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
   try {
-    DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
     integrator.initialize(tangent.pack(x, Matrix::Identity(n, n)), t_begin);
     State y;
     while (integrator.current_time() < t_end) integrator.step();
@@ -213,6 +215,7 @@ Segment flow_segment(const S& sys, const State& x, double t_begin, double t_end,
     seg.status = Status::integration_failed;
     seg.message = e.what();
   }
+  seg.work = integrator.counters();
   return seg;
 }
 
@@ -228,8 +231,8 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
     return static_cast<double>(g(head, t));
   };
   using GT = std::decay_t<decltype(g_tangent)>;
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
   try {
-    DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
     integrator.initialize(tangent.pack(x, Matrix::Identity(n, n)), t_begin);
     SectionScanner<TangentSystem<S>, GT> scanner(integrator, g_tangent, opt.direction);
     double tc = t_begin;
@@ -241,6 +244,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
         break;
       }
     }
+    seg.work = integrator.counters();
     if (!found) {
       seg.status = Status::not_converged;
       seg.message = "no section crossing within max_return_time = " + number(opt.max_return_time);
@@ -252,6 +256,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
   } catch (const IntegrationError& e) {
     seg.status = Status::integration_failed;
     seg.message = e.what();
+    seg.work = integrator.counters();
     return seg;
   }
   State grad, f(n);
@@ -321,6 +326,7 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
   // Interior nodes from the seed trajectory.
   for (int k = 1; k < K && opt.nodes.empty(); ++k) {
     const Segment seg = flow_segment(sys, nodes[static_cast<std::size_t>(k - 1)], t0 + (k - 1) * tau, t0 + k * tau, settings, opt);
+    r.work += seg.work;
     if (seg.status != Status::ok) {
       r.status = seg.status;
       r.message = "seeding the shooting nodes: " + seg.message;
@@ -349,6 +355,7 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
       const State& x = nodes[static_cast<std::size_t>(k)];
       segs[static_cast<std::size_t>(k)] =
           k + 1 < K ? flow_segment(sys, x, t0 + k * tau, t0 + (k + 1) * tau, settings, opt) : last(x, t0 + k * tau);
+      r.work += segs[static_cast<std::size_t>(k)].work;
       if (segs[static_cast<std::size_t>(k)].status != Status::ok) {
         r.status = segs[static_cast<std::size_t>(k)].status;
         r.message = "Newton iteration " + std::to_string(it) + ": " + segs[static_cast<std::size_t>(k)].message;

@@ -60,6 +60,7 @@ struct PoincareResult {
   State final_state;           // state at final_time (empty after an integration failure)
   Status status = Status::ok;
   std::string message;
+  WorkCounters work;           // of the integration, up to where it stopped
 };
 
 namespace detail {
@@ -253,6 +254,7 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
     result.final_time = e.time();
     result.final_state.resize(0);
   }
+  result.work = integrator.counters();
   return result;
 }
 
@@ -311,6 +313,7 @@ PoincareResult stroboscopic_map(const S& sys, const State& x0, double t0, double
     result.final_time = e.time();
     result.final_state.resize(0);
   }
+  result.work = integrator.counters();
   return result;
 }
 

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tether/case.hpp"
+#include "tether/work_counters.hpp"
 
 namespace tether {
 
@@ -95,6 +96,9 @@ class ResultFile {
   void write_parameters(const Case& c);
   void set_attribute(const std::string& object, const std::string& name, const std::string& value);
   void set_attribute(const std::string& object, const std::string& name, double value);
+  // The work counters as 64-bit integer attributes of `object`: rhs_calls, accepted_steps,
+  // rejected_steps, jacobian_evaluations, factorisations, each with "<name>.units" = "1".
+  void write_work_counters(const std::string& object, const WorkCounters& work);
 
   // A coordinate: a 1-D dataset that is its own dimension scale.
   void write_coordinate(const std::string& path, const std::vector<double>& values, const std::string& units,
@@ -106,6 +110,9 @@ class ResultFile {
                     const std::string& long_name, const std::string& dim0, const std::string& dim1);
   void write_ints(const std::string& path, const std::vector<int>& values, const std::string& long_name,
                   const std::string& dim);
+  // Counts: 64-bit integers with units "1".
+  void write_counts(const std::string& path, const std::vector<std::int64_t>& values, const std::string& long_name,
+                    const std::string& dim);
   void write_strings(const std::string& path, const std::vector<std::string>& values, const std::string& long_name,
                      const std::string& dim);
 
