@@ -109,10 +109,6 @@ class ErrorChecker {
 // settles at err = ρ. The err_prev/err term damps the accept/reject cycle of a step limited by
 // stability rather than accuracy (the full model's stiff axial modes), where the I-controller
 // rejects one step in four (results/BENCHMARKS.md).
-// The accepted-step factor is computed as one exponential of a sum of logarithms,
-//   exp((k_I log ρ − (k_I + k_P) log err + k_P log err_prev) / q),
-// with log err kept for the next step: one log and one exp per step instead of two pow calls
-// (which were 6% of a reduced-model sweep's instructions; results/BENCHMARKS.md).
 class PiStepAdjuster {
  public:
   using time_type = double;
@@ -128,12 +124,11 @@ class PiStepAdjuster {
   }
   double increase_step(double dt, double error, int stepper_order) {
     const double err = std::max(error, 1e-10);  // a zero error would ask for an infinite step
-    const double q = stepper_order, log_err = std::log(err);
-    double factor = std::clamp(std::exp((integral_gain * log_target_ - (integral_gain + proportional_gain) * log_err +
-                                         proportional_gain * log_previous_error_) / q),
-                               0.2, 5.0);
+    const double q = stepper_order;
+    double factor = std::clamp(std::pow(target / err, integral_gain / q) *
+                                   std::pow(previous_error_ / err, proportional_gain / q), 0.2, 5.0);
     if (rejected_) factor = std::min(factor, 1.0);
-    log_previous_error_ = log_err;
+    previous_error_ = err;
     rejected_ = false;
     return limit(dt * factor);
   }
@@ -148,8 +143,7 @@ class PiStepAdjuster {
   double limit(double dt) const { return std::abs(dt) <= max_dt_ ? dt : std::copysign(max_dt_, dt); }
 
   double max_dt_;
-  double log_target_ = std::log(target);
-  double log_previous_error_ = log_target_;  // log err_prev
+  double previous_error_ = target;
   bool rejected_ = false;
   double direction_ = 1.0;  // sign of the last trial step
 };
