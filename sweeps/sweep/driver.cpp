@@ -534,10 +534,10 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
                 req.shard ? (", shard " + req.shard->text()).c_str() : "", records.size() - failed, failed,
                 static_cast<std::size_t>(computed), progress.elapsed(), threads, threads == 1 ? "" : "s", mpi.size(),
                 mpi.size() == 1 ? "" : "s", req.output.c_str());
-    WorkCounters work;
-    for (const PointRecord& r : records) work += r.work;
+    WorkCounters total;
+    for (const PointRecord& r : records) total += r.work;
     std::printf("  work over the %zu points: %s (%s; per point in /bifurcation/rhs_calls, ...)\n", records.size(),
-                to_string(work).c_str(), c.integrator.stepper.c_str());
+                to_string(total).c_str(), c.integrator.stepper.c_str());
     if (failed) std::printf("  failed points are listed in /bifurcation/status and /bifurcation/message\n");
   }
   return 0;
