@@ -349,14 +349,20 @@ void ResultFile::write_coordinate(const std::string& path, const std::vector<dou
   H5DSset_scale(ds.getId(), path.substr(path.rfind('/') + 1).c_str());
 }
 
-void ResultFile::write_vector(const std::string& path, const std::vector<double>& values, const std::string& units,
-                              const std::string& long_name, const std::string& dim) {
+template <class Value>
+void ResultFile::write_1d(const std::string& path, const std::vector<Value>& values, const H5::PredType& type,
+                          const std::string& units, const std::string& long_name, const std::string& dim) {
   group_for(path);
   const hsize_t n = values.size();
-  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
-  if (n) ds.write(values.data(), H5::PredType::NATIVE_DOUBLE);
+  H5::DataSet ds = file_->createDataSet(path, type, H5::DataSpace(1, &n));
+  if (n) ds.write(values.data(), type);
   describe(ds, units, long_name);
   attach(ds, dim, 0);
+}
+
+void ResultFile::write_vector(const std::string& path, const std::vector<double>& values, const std::string& units,
+                              const std::string& long_name, const std::string& dim) {
+  write_1d(path, values, H5::PredType::NATIVE_DOUBLE, units, long_name, dim);
 }
 
 void ResultFile::write_matrix(const std::string& path, const Eigen::MatrixXd& values, const std::string& units,
@@ -373,22 +379,12 @@ void ResultFile::write_matrix(const std::string& path, const Eigen::MatrixXd& va
 
 void ResultFile::write_ints(const std::string& path, const std::vector<int>& values, const std::string& long_name,
                             const std::string& dim) {
-  group_for(path);
-  const hsize_t n = values.size();
-  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_INT, H5::DataSpace(1, &n));
-  if (n) ds.write(values.data(), H5::PredType::NATIVE_INT);
-  describe(ds, "", long_name);
-  attach(ds, dim, 0);
+  write_1d(path, values, H5::PredType::NATIVE_INT, "", long_name, dim);
 }
 
 void ResultFile::write_counts(const std::string& path, const std::vector<std::int64_t>& values,
                               const std::string& long_name, const std::string& dim) {
-  group_for(path);
-  const hsize_t n = values.size();
-  H5::DataSet ds = file_->createDataSet(path, H5::PredType::NATIVE_INT64, H5::DataSpace(1, &n));
-  if (n) ds.write(values.data(), H5::PredType::NATIVE_INT64);
-  describe(ds, "1", long_name);
-  attach(ds, dim, 0);
+  write_1d(path, values, H5::PredType::NATIVE_INT64, "1", long_name, dim);
 }
 
 void ResultFile::write_strings(const std::string& path, const std::vector<std::string>& values,

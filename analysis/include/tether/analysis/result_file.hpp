@@ -131,6 +131,10 @@ class ResultFile {
 
  private:
   void group_for(const std::string& dataset_path);
+  // A 1-D dataset of `values`, stored as `type`, described and attached to the scale `dim`.
+  template <class Value>
+  void write_1d(const std::string& path, const std::vector<Value>& values, const H5::PredType& type,
+                const std::string& units, const std::string& long_name, const std::string& dim);
   template <class Value>
   void put_object_attribute(const std::string& object, const std::string& name, const Value& value);
   H5::DataSet create_growing(const std::string& path, hsize_t columns);
