@@ -9,6 +9,8 @@
 #include "tether/analysis/periodic_orbit.hpp"
 #include "tether/analysis/test_systems.hpp"
 #include "tether/constants.hpp"
+#include "tether/models/full_equilibria.hpp"
+#include "tether/models/full_model.hpp"
 #include "tether/models/reduced_model.hpp"
 #include "tether/models/rigid_dumbbell.hpp"
 
@@ -65,6 +67,36 @@ TEST_CASE("periodic orbit of a forced damped oscillator: steady state and exp(λ
     CHECK(worst_match(expected, r->multipliers) < 1e-8);
     CHECK(r->iterations <= 3);  // linear system: Newton converges in one step (plus the check)
   }
+}
+
+TEST_CASE("periodic orbit: held components are validated", "[periodic]") {
+  const ForcedOscillator osc{1.0, 0.1, 1.0, 1.7};
+  IntegratorSettings s;
+  const double T = 2 * constants::pi / osc.drive_frequency;
+  const auto refused = [&](const PeriodicOrbitOptions& opt, const char* words) {
+    const PeriodicOrbitResult r = periodic_orbit_stroboscopic(osc, State::Zero(2), 0.0, T, s, opt);
+    INFO(r.message);
+    CHECK(r.status == Status::invalid_argument);
+    CHECK(r.message.find(words) != std::string::npos);
+  };
+  PeriodicOrbitOptions opt;
+  opt.held = {2};
+  refused(opt, "held component = 2 is outside [0, 1]");
+  opt.held = {1, 1};
+  refused(opt, "held component = 1");
+  opt.held = {0, 1};
+  refused(opt, "every component is held");
+  opt.held = {0};
+  opt.segments = 2;
+  refused(opt, "segments = 2 is outside 1 when components are held");
+  // Holding the position: the fixed point is the velocity's, with the position at the seed's.
+  opt.segments = 1;
+  const State steady = osc.steady_state(0.0);
+  const PeriodicOrbitResult r = periodic_orbit_stroboscopic(osc, steady, 0.0, T, s, opt);
+  INFO(r.message);
+  CHECK(r.status == Status::ok);
+  CHECK(r.map_jacobian.rows() == 1);
+  CHECK(r.state[0] == steady[0]);
 }
 
 TEST_CASE("perigee-map fixed points at e -> 0 have the multipliers exp(λT) of the circular equilibria",
@@ -229,4 +261,115 @@ TEST_CASE("periodic orbit: the Van der Pol limit cycle through the same section"
   CHECK(std::abs(diagonal_section(r.state, 0.0)) < 1e-12);
   CHECK(r.message.find("residual") != std::string::npos);
   CHECK(r.message.find("0.000000") == std::string::npos);
+}
+
+namespace {
+
+// The full model's periodic response to M's orbit: M's six components held (see
+// PeriodicOrbitOptions::held). n = 5 beads keeps the 36 × 36 monodromy cheap; the pitch
+// period converges with n (test_full_equilibria.cpp). Newton's step is capped at 1e-4 of the
+// tether's size (1 m): an unbounded first step at e = 0.1 moves a node 11 m along the tether,
+// which changes that 2 km segment's tension by 275 N against its 39 N and sends it slack, where
+// the map is not smooth.
+struct FullOrbit {
+  FullModel model;
+  PeriodicOrbitResult orbit;
+};
+
+FullOrbit full_periodic_orbit(double e) {
+  Case c;
+  c.orbit.eccentricity = e;
+  c.model.nodes = 5;
+  const FullModel m = FullModel::from_case(c);
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-9;
+  PeriodicOrbitOptions opt;
+  opt.held = m.mother_components();
+  opt.min_return_time = 0.5 * m.parameters().orbit.period();
+  opt.tolerance = 1e-8;
+  opt.max_step = 1e-4;
+  opt.max_iterations = 40;
+  return {m, periodic_orbit(m, m.initial_state(0.0, 0.0), 0.0, s, opt)};
+}
+
+// The map's multiplier whose eigenvector is the tether's rigid in-plane libration.
+std::complex<double> full_pitch_multiplier(const FullOrbit& f) {
+  const Eigen::EigenSolver<Matrix> es(f.orbit.map_jacobian);
+  const Eigen::MatrixXcd basis = f.orbit.section_basis.cast<std::complex<double>>();
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const std::complex<double> mu = es.eigenvalues()[i];
+    if (mu.imag() > 0.0 && identify_mode(f.model, f.orbit.state, basis * es.eigenvectors().col(i)).kind == ModeKind::pitch)
+      return mu;
+  }
+  return {NAN, NAN};
+}
+
+// The reduced model's pitch multiplier: its eigenvector moves S across the tether (x, along
+// the orbit at perigee, where θ* = 0) more than along it (y).
+std::complex<double> reduced_pitch_multiplier(double e) {
+  Case c;
+  c.orbit.eccentricity = e;
+  const ReducedModel m = ReducedModel::from_case(c);
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-9;
+  PeriodicOrbitOptions opt;
+  opt.min_return_time = 0.5 * m.orbital_period();
+  const PeriodicOrbitResult r = periodic_orbit(m, m.initial_state(0.0, 0.0), 0.0, s, opt);
+  REQUIRE(r.status == Status::ok);
+  const Eigen::EigenSolver<Matrix> es(r.map_jacobian);
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const Eigen::VectorXcd v = es.eigenvectors().col(i);
+    if (es.eigenvalues()[i].imag() > 0.0 && std::abs(v[0]) > std::abs(v[2])) return es.eigenvalues()[i];
+  }
+  return {NAN, NAN};
+}
+
+}  // namespace
+
+TEST_CASE("full model: periodic response to an eccentric orbit; exp(λT) at e = 0, the reduced pitch multiplier at e > 0",
+          "[periodic][full]") {
+  // e = 0: the relative equilibrium is a periodic orbit of period 2π/Ω, and its tether modes'
+  // multipliers are exp(λT) of the rotating-frame eigenvalues (the orbit's own modes are held).
+  const FullOrbit circular = full_periodic_orbit(0.0);
+  INFO(circular.orbit.message);
+  REQUIRE(circular.orbit.status == Status::ok);
+  const FullModel& m = circular.model;
+  CHECK(circular.orbit.map_jacobian.rows() == m.dimension() - 6);
+  const double T = 2 * constants::pi / m.equilibrium_rate();
+  CHECK(std::abs(circular.orbit.return_time - T) < 1e-6 * T);
+  const RotatingFrame frame(m, m.equilibrium_rate());
+  const State x_rot = frame.from_inertial(m.initial_state(0.0, 0.0));
+  const Eigen::EigenSolver<Matrix> es(frame.jacobian(x_rot, 0.0));
+  std::vector<std::complex<double>> tether;
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const std::complex<double> mu = std::exp(es.eigenvalues()[i] * T);
+    // the damped longitudinal modes beyond the first decay to |μ| < 1e-3 in one orbit: their
+    // multipliers are round-off, not a comparison
+    if (std::abs(mu) > 1e-3 && identify_mode(m, x_rot, es.eigenvectors().col(i)).kind != ModeKind::orbit)
+      tether.push_back(mu);
+  }
+  const Eigen::VectorXcd expected = Eigen::Map<const Eigen::VectorXcd>(tether.data(), static_cast<Eigen::Index>(tether.size()));
+  INFO("expected " << expected.transpose() << "\ncomputed " << circular.orbit.multipliers.transpose());
+  CHECK(expected.size() >= 20);  // pitch, roll, longitudinal and the string modes, in pairs
+  // Held, M does not take part in the tether modes: its back-reaction shifts them by
+  // O((m_S/m_M)²) = 1e-6 (measured: 3.4e-6, on the longitudinal pair; the unheld map's agree to 1e-6).
+  CHECK(worst_match(expected, circular.orbit.multipliers) < 1e-5);
+
+  // e > 0: the pitch multiplier agrees with the reduced model's (issue: within 1%), and so does
+  // its shift from the circular orbit's value, which the eccentricity's forcing causes.
+  const std::complex<double> full0 = full_pitch_multiplier(circular), reduced0 = reduced_pitch_multiplier(0.0);
+  for (double e : {0.05, 0.1}) {
+    const FullOrbit f = full_periodic_orbit(e);
+    INFO("e = " << e << ": " << f.orbit.message);
+    REQUIRE(f.orbit.status == Status::ok);
+    const std::complex<double> full = full_pitch_multiplier(f), reduced = reduced_pitch_multiplier(e);
+    const double shift_full = std::arg(full) - std::arg(full0), shift_reduced = std::arg(reduced) - std::arg(reduced0);
+    INFO("pitch multiplier full " << full << " (angle " << std::arg(full) << "), reduced " << reduced << " (angle "
+                                  << std::arg(reduced) << "); shift from e = 0: full " << shift_full << ", reduced "
+                                  << shift_reduced);
+    CHECK(std::abs(full - reduced) < 0.01 * std::abs(reduced));
+    CHECK(std::abs(std::abs(full) - 1.0) < 1e-4);  // in-plane libration: undamped to first order
+    CHECK(std::abs(shift_full - shift_reduced) < 0.02 * std::abs(shift_reduced));
+    CHECK(std::abs(f.orbit.return_time - f.model.parameters().orbit.period()) < 1e-4 * f.orbit.return_time);
+  }
 }

@@ -98,6 +98,15 @@ struct PeriodicOrbitOptions {
   // Near an unstable equilibrium pass the equilibrium itself (phases advanced), since the seed's
   // own trajectory leaves it at the rate λ.
   std::vector<State> nodes;
+  // State components held at the seed's values: neither unknowns nor residuals, and left out of
+  // the map, its multipliers and the acceptance scale (single shooting only). For a body much
+  // heavier than the rest that moves on its own near-Keplerian orbit, the full tether model's
+  // M (FullModel::mother_components()): every Kepler orbit closes after its own period, so the
+  // orbit's elements are near-neutral directions of the map, and Newton's minimum-norm step
+  // would otherwise re-shape the orbit (190 m/s at e = 0.05) instead of finding the tether's
+  // response to it. The result is then the periodic motion of the free components given the
+  // held ones' initial values; its multipliers are those of the free block of the map.
+  std::vector<Eigen::Index> held;
 };
 
 struct PeriodicOrbitResult {
@@ -147,6 +156,13 @@ void section_gradient(const G& g, const State& x, double t, double scale, State&
   dgdt = (g(x, t + ht) - g(x, t - ht)) / (2.0 * ht);
 }
 
+// max |v_i| over the components that are not held.
+inline double free_max(const State& v, const std::vector<Eigen::Index>& held) {
+  State w = v.cwiseAbs();
+  for (Eigen::Index i : held) w[i] = 0.0;
+  return w.size() ? w.maxCoeff() : 0.0;
+}
+
 // Orthonormal basis of grad^⊥ (see the header comment); identity when grad = 0.
 inline Matrix section_basis(const State& grad) {
   const Eigen::Index n = grad.size();
@@ -168,6 +184,24 @@ inline Matrix section_basis(const State& grad) {
   const Eigen::HouseholderQR<Matrix> qr(column);
   const Matrix q = qr.householderQ();
   return q.rightCols(n - 1);
+}
+
+// The same within the free components: an orthonormal basis of {v : v_held = 0, ∇g·v = 0},
+// embedded in R^n (zero rows at the held components).
+inline Matrix section_basis(const State& grad, const std::vector<Eigen::Index>& held) {
+  if (held.empty()) return section_basis(grad);
+  const Eigen::Index n = grad.size();
+  std::vector<bool> is_held(static_cast<std::size_t>(n), false);
+  for (Eigen::Index i : held) is_held[static_cast<std::size_t>(i)] = true;
+  std::vector<Eigen::Index> free;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!is_held[static_cast<std::size_t>(i)]) free.push_back(i);
+  State free_grad(static_cast<Eigen::Index>(free.size()));
+  for (std::size_t i = 0; i < free.size(); ++i) free_grad[static_cast<Eigen::Index>(i)] = grad[free[i]];
+  const Matrix b = section_basis(free_grad);
+  Matrix embedded = Matrix::Zero(n, b.cols());
+  for (std::size_t i = 0; i < free.size(); ++i) embedded.row(free[i]) = b.row(static_cast<Eigen::Index>(i));
+  return embedded;
 }
 
 // Moves x onto g(x, t) = 0 along ∇g (a few Newton steps; no-op when ∇g = 0).
@@ -335,13 +369,13 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
     }
     nodes[static_cast<std::size_t>(k)] = seg.end;
   }
-  const auto size = [&](const State& v) { return std::max(v.cwiseAbs().maxCoeff(), opt.scale); };
+  const auto size = [&](const State& v) { return std::max(free_max(v, opt.held), opt.scale); };
   double first_residual = -1.0;
   bool final_evaluation = false;
   State flow(n);
   for (int it = 0;; ++it) {
     sys(nodes[0], flow, t0);
-    const double speed = flow.cwiseAbs().maxCoeff();
+    const double speed = free_max(flow, opt.held);
     if (reject_equilibria && speed == 0.0) {  // its trajectory would never return to the section
       r.status = Status::equilibrium;
       r.message = "the flow vanishes at x (Newton iteration " + std::to_string(it) +
@@ -391,7 +425,7 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
                   std::to_string(it) + ", residual " + number(r.residual) + ")";
       break;
     }
-    const double accept = opt.tolerance * std::max(nodes[0].cwiseAbs().maxCoeff(), travel);
+    const double accept = opt.tolerance * std::max(free_max(nodes[0], opt.held), travel);
     if (final_evaluation || r.residual <= accept) {
       r.status = r.residual <= accept ? Status::ok : Status::not_converged;
       r.message = (final_evaluation ? "Newton step below step_tolerance after " : "converged in ") +
@@ -442,8 +476,19 @@ PeriodicOrbitResult multiple_shooting(const S& sys, State x0, double t0, double 
   return r;
 }
 
-inline std::string check_segments(int segments, double estimate) {
-  if (segments < 1) return describe("segments", segments, "[1, inf)");
+inline std::string check_options(const PeriodicOrbitOptions& opt, Eigen::Index n) {
+  if (opt.segments < 1) return describe("segments", opt.segments, "[1, inf)");
+  if (!opt.held.empty() && opt.segments != 1) return describe("segments", opt.segments, "1 when components are held");
+  std::vector<bool> seen(static_cast<std::size_t>(n), false);
+  for (Eigen::Index i : opt.held) {
+    const std::string range = "[0, " + std::to_string(n - 1) + "]";
+    if (i < 0 || i >= n) return describe("held component", i, range.c_str());
+    if (seen[static_cast<std::size_t>(i)]) return describe("held component", i, "the indices not yet listed");
+    seen[static_cast<std::size_t>(i)] = true;
+  }
+  if (static_cast<Eigen::Index>(opt.held.size()) >= n) return "every component is held: nothing to solve for";
+  const int segments = opt.segments;
+  const double estimate = opt.return_time_estimate;
   if (segments > 1 && !(estimate > 0.0 && std::isfinite(estimate))) {
     return describe("return_time_estimate", estimate, "(0, inf) when segments > 1");
   }
@@ -466,14 +511,16 @@ PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, c
   if (!(opt.max_return_time > opt.min_return_time)) {
     return detail::invalid_orbit(detail::describe("max_return_time", opt.max_return_time, "(min_return_time, inf]"));
   }
-  if (std::string m = detail::check_segments(opt.segments, opt.return_time_estimate); !m.empty()) {
+  if (std::string m = detail::check_options(opt, sys.dimension()); !m.empty()) {
     return detail::invalid_orbit(std::move(m));
   }
   State grad;
   double dgdt = 0.0;
   detail::section_gradient(section, seed, t0, opt.fd_scale, grad, dgdt);
-  const Matrix basis = detail::section_basis(grad);
-  const auto project = [&](State& x) { detail::project_onto_section(section, x, t0, grad); };
+  const Matrix basis = detail::section_basis(grad, opt.held);
+  State free_grad = grad;  // the projection onto the section moves the free components only
+  for (Eigen::Index i : opt.held) free_grad[i] = 0.0;
+  const auto project = [&](State& x) { detail::project_onto_section(section, x, t0, free_grad); };
   State x = seed;
   project(x);
   const double tau = opt.segments > 1 ? opt.return_time_estimate / opt.segments : 0.0;
@@ -504,13 +551,14 @@ PeriodicOrbitResult periodic_orbit_stroboscopic(const S& sys, const State& seed,
                                  std::to_string(sys.dimension()));
   }
   if (!(period > 0.0) || !std::isfinite(period)) return detail::invalid_orbit(detail::describe("period", period, "(0, inf)"));
-  if (opt.segments < 1) return detail::invalid_orbit(detail::describe("segments", opt.segments, "[1, inf)"));
   const Eigen::Index n = sys.dimension();
+  if (std::string m = detail::check_options(opt, n); !m.empty()) return detail::invalid_orbit(std::move(m));
   const double tau = period / opt.segments;
   const auto last = [&](const State& v, double t_begin) {
     return detail::flow_segment(sys, v, t_begin, t0 + period, settings, opt);
   };
-  return detail::multiple_shooting(sys, seed, t0, tau, opt.segments, Matrix::Identity(n, n), last, [](State&) {},
+  return detail::multiple_shooting(sys, seed, t0, tau, opt.segments, detail::section_basis(State::Zero(n), opt.held),
+                                   last, [](State&) {},
                                    settings, opt, false);
 }
 

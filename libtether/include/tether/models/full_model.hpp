@@ -117,6 +117,12 @@ class FullModel {
   Eigen::Index velocity_index(int node) const { return 3 * (node_count() + node); }
   Vec3 mother_position(const State& x) const { return x.segment<3>(0); }
   Vec3 mother_velocity(const State& x) const { return x.segment<3>(velocity_index(0)); }
+  // The six components of M's state (r_M, v_M): the ones periodic-orbit shooting holds fixed
+  // (PeriodicOrbitOptions::held) to find the tether's response to M's orbit.
+  std::vector<Eigen::Index> mother_components() const {
+    const Eigen::Index v = velocity_index(0);
+    return {0, 1, 2, v, v + 1, v + 2};
+  }
   // Position and velocity of node i ≥ 1 relative to M.
   Vec3 relative_position(const State& x, int node) const { return x.segment<3>(position_index(node)); }
   Vec3 relative_velocity(const State& x, int node) const { return x.segment<3>(velocity_index(node)); }
