@@ -6,6 +6,7 @@ add_library(tether_sweep STATIC
   sweep/checkpoint.cpp
   sweep/driver.cpp
   sweep/grid.cpp
+  sweep/interrupt.cpp
   sweep/progress.cpp
 )
 add_library(tether::sweep ALIAS tether_sweep)
@@ -20,18 +21,22 @@ if(TETHER_WITH_MPI)
   target_link_libraries(tether_sweep PRIVATE MPI::MPI_CXX)
 endif()
 
-add_executable(tether
-  main.cpp
+# The subcommands, a library so that the Python module (python/) runs the very same code.
+add_library(tether_commands STATIC
   cli/command_line.cpp
   commands/atmosphere.cpp
   commands/bench.cpp
   commands/bifurcation.cpp
   commands/equilibria.cpp
+  commands/failure.cpp
   commands/lyapunov.cpp
   commands/merge.cpp
   commands/poincare.cpp
   commands/simulate.cpp
 )
-target_link_libraries(tether PRIVATE tether_sweep Boost::program_options)
+target_link_libraries(tether_commands PUBLIC tether_sweep Boost::program_options)
+
+add_executable(tether main.cpp)
+target_link_libraries(tether PRIVATE tether_commands)
 # An installed tether keeps the directories of the libraries it was linked with (HDF5, MPI).
 set_target_properties(tether PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)

@@ -10,7 +10,6 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
-#include <new>
 #include <string>
 
 #include "cli/command_line.hpp"
@@ -30,7 +29,8 @@ const Command commands[] = {
     {"simulate", "time series of the observables", tether::commands::simulate},
     {"equilibria", "equilibria, Jacobian eigenvalues and stability report", tether::commands::equilibria},
     {"atmosphere", "air density against altitude (Fig. 10)", tether::commands::atmosphere},
-    {"bifurcation", "orbit diagram over a parameter grid (threads, MPI, shards, resume)", tether::commands::bifurcation},
+    {"bifurcation", "orbit diagram over a parameter grid (threads, MPI, shards, resume)", 
+     [](int argc, const char* const* argv) { return tether::commands::bifurcation(argc, argv); }},
     {"merge", "joins the shard files of a bifurcation sweep", tether::commands::merge},
     {"poincare", "perigee Poincaré section of one trajectory", tether::commands::poincare},
     {"lyapunov", "Lyapunov exponents (spectrum and two-trajectory) with convergence history", tether::commands::lyapunov},
@@ -59,20 +59,9 @@ int run_command(const Command& c, int argc, char** argv) {
   const char* name = argv[1];
   try {
     return c.run(argc, argv);
-  } catch (const tether::CaseError& e) {
-    return fail(name, e.what(), 2);
-  } catch (const tether::cli::UsageError& e) {
-    return fail(name, e.what(), 2);
-  } catch (const tether::OutputError& e) {
-    return fail(name, e.what(), 2);
-  } catch (const H5::Exception& e) {  // not a std::exception in HDF5 1.10
-    return fail(name, tether::describe_hdf5_failure(e), 1);
-  } catch (const std::bad_alloc&) {
-    return fail(name, "out of memory", 1);
-  } catch (const std::exception& e) {  // WriteError, filesystem_error, CheckpointError, ...
-    return fail(name, e.what(), 1);
   } catch (...) {
-    return fail(name, "unexpected error", 1);
+    const tether::commands::Failure f = tether::commands::current_failure();
+    return fail(name, f.message, f.status);
   }
 }
 

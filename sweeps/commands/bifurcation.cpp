@@ -1,7 +1,6 @@
 // `tether bifurcation`: the orbit diagram over a grid of one case key (sweep/driver.hpp).
 #include <iostream>
 
-#include "../sweep/driver.hpp"
 #include "commands.hpp"
 
 namespace tether::commands {
@@ -25,7 +24,7 @@ bool output_given(int argc, const char* const* argv) {
 
 }  // namespace
 
-int bifurcation(int argc, const char* const* argv) {
+int bifurcation(int argc, const char* const* argv, const sweep::PointCallback& on_point) {
   const cli::CommandLine cl = cli::parse(argc, argv, flags);
   if (cl.help) {
     std::cout
@@ -54,6 +53,7 @@ int bifurcation(int argc, const char* const* argv) {
   req.quiet = cl.quiet;
   req.resume = cli::has_extra(cl, "resume");
   req.command_line = cl.text;
+  req.on_point = on_point;
   if (cli::has_extra(cl, "shard")) {
     try {
       req.shard = sweep::parse_shard(cli::extra_value(cl, "shard", ""));

@@ -1,9 +1,12 @@
 #pragma once
-// The `tether` subcommands. Each returns the process exit status.
+// The `tether` subcommands. Each returns the process exit status. They are a library
+// (tether_commands) shared by the `tether` program and the Python module, which runs them
+// with the same arguments the command line would take.
 #include <string>
 #include <type_traits>
 
 #include "../cli/command_line.hpp"
+#include "../sweep/driver.hpp"
 #include "tether/analysis/result_file.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/models/reduced_model.hpp"
@@ -41,10 +44,20 @@ int with_model(const cli::CommandLine& cl, Run&& run) {
   return run(FullModel::from_case(cl.config), "full");
 }
 
+// What a subcommand that threw means, called in a catch block: the exit status (2: an invalid
+// request, refused before anything ran: a bad case, option or output; 1: a failed run) and
+// the message of its one error line.
+struct Failure {
+  int status;
+  std::string message;
+};
+Failure current_failure();
+
 int simulate(int argc, const char* const* argv);
 int equilibria(int argc, const char* const* argv);
 int bench(int argc, const char* const* argv);
-int bifurcation(int argc, const char* const* argv);
+// on_point: the sweep driver's per-point callback (the Python module's progress).
+int bifurcation(int argc, const char* const* argv, const sweep::PointCallback& on_point = {});
 int merge(int argc, const char* const* argv);
 int poincare(int argc, const char* const* argv);
 int lyapunov(int argc, const char* const* argv);

@@ -5,6 +5,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "../sweep/interrupt.hpp"
 #include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/periods.hpp"
@@ -118,7 +119,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
                          lat.push_back(x_lateral);
                          lon.push_back(x_longitudinal);
                          progress.update(t);
-                         return true;
+                         return !sweep::stop_requested();  // only under a StopOnSignal (Python)
                        },
                        &work);
   } catch (const IntegrationError& e) {
@@ -126,6 +127,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
     status = 1;
   }
   progress.finish();
+  if (sweep::stop_requested()) throw sweep::Interrupted("interrupted by a signal");  // nothing is committed
   for (SeriesWriter* s : {&time, &pitch, &pitch_rate, &out_of_plane, &lateral, &longitudinal, &anomaly}) s->flush();
   if (state) state->flush();
   if (extras) extras->flush();

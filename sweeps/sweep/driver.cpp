@@ -25,6 +25,7 @@
 #include "../cli/command_line.hpp"
 #include "bifurcation_file.hpp"
 #include "checkpoint.hpp"
+#include "interrupt.hpp"
 #include "progress.hpp"
 #include "tether/analysis/lyapunov.hpp"
 #include "tether/analysis/orbit_diagram.hpp"
@@ -40,20 +41,7 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // ---- interruption -----------------------------------------------------------------------
-
-std::atomic<int> stop_signal{0};  // lock-free, so safe to store from a signal handler
-static_assert(std::atomic<int>::is_always_lock_free);
-
-void on_signal(int sig) { stop_signal.store(sig, std::memory_order_relaxed); }
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;  // a second signal takes the default action: stop at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
+// SIGINT/SIGTERM while the points run: interrupt.hpp's StopOnSignal, polled by stopping().
 
 // A checkpoint write that failed (a full disk): it stops every worker as a signal does, but
 // the run then ends as a failed run, not as an interrupted one.
@@ -61,7 +49,7 @@ std::atomic<bool> write_failed{false};
 std::mutex write_failure_lock;
 std::string write_failure;
 
-bool stopping() { return stop_signal.load(std::memory_order_relaxed) != 0 || write_failed.load(std::memory_order_relaxed); }
+bool stopping() { return stop_requested() || write_failed.load(std::memory_order_relaxed); }
 
 // The model, made interruptible: once a signal has arrived the next RHS call throws
 // std::domain_error, which the integrator turns into an IntegrationError, so points in
@@ -327,6 +315,8 @@ struct Work {
   std::vector<PointRecord>& fresh;  // computed in this run
   std::mutex& lock;
   long abort_after;  // test hook: SIGKILL ourselves after this many records (0: never)
+  const PointCallback& on_point;
+  std::size_t total, already;  // as in Progress: the points this process shows
   long appended = 0;
 };
 
@@ -361,6 +351,7 @@ void run_unit(const Unit& unit, Work& w) {
       w.writer.append(o.record);
       w.progress.point_done(o.record.status == 0);
       w.fresh.push_back(o.record);
+      if (w.on_point) w.on_point(w.already + w.progress.computed(), w.total);
       if (w.abort_after > 0 && ++w.appended >= w.abort_after) ::raise(SIGKILL);
       if (unit.count == 1) w.progress.unit_done(point_text(w.grid, o.record));
     }
@@ -459,8 +450,10 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   std::vector<PointRecord> fresh;
   std::mutex lock;
   const char* abort_env = std::getenv("TETHER_SWEEP_ABORT_AFTER");
-  Work work{c, grid, continuation, done, writer, progress, fresh, lock, abort_env ? std::atol(abort_env) : 0};
-  install_signal_handlers();
+  Work work{c, grid, continuation, done, writer, progress, fresh, lock, abort_env ? std::atol(abort_env) : 0,
+            req.on_point, my_points, my_done};
+  const StopOnSignal stop_on_signal;
+  write_failed.store(false);  // a library may run several sweeps in one process
   Eigen::setNbThreads(1);
   if (c.model.type == ModelType::reduced) run_units<ReducedModel>(mine, work, threads);
   else run_units<FullModel>(mine, work, threads);
@@ -472,7 +465,7 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
     throw WriteError(why + "; the " + std::to_string(fresh.size()) + " points computed before it are kept in " +
                      writer.path() + ": free some space and run the same command with --resume to finish");
   }
-  const int sig = mpi.max(stop_signal.load());
+  const int sig = mpi.max(stop_signal());
   if (sig != 0) {  // said even with --quiet: it is why the run ended
     std::fprintf(stderr,
                    "%sinterrupted (signal %d); %zu points computed in this run are kept with the others in %s; "

@@ -29,8 +29,10 @@
 // "<output>.checkpoint[.<rank>]". --resume reads all of them, refuses one from another
 // case or grid, and computes only the missing points. SIGINT/SIGTERM stop the points in
 // flight (they are not recorded), sync the checkpoint and exit with 128 + signal; a
-// second signal kills at once. The checkpoint files are deleted once the output is
-// committed.
+// second signal kills at once (interrupt.hpp; the handlers before the sweep are put back
+// after it). The checkpoint files are deleted once the output is committed.
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -38,6 +40,11 @@
 #include "tether/case.hpp"
 
 namespace tether::sweep {
+
+// Called after each recorded point with (points done, points in all) of this process,
+// including those done before a resume; from a worker thread, one call at a time. It may
+// call request_stop() (interrupt.hpp) to end the sweep as a signal would.
+using PointCallback = std::function<void(std::size_t done, std::size_t total)>;
 
 struct SweepRequest {
   Case config;
@@ -48,6 +55,7 @@ struct SweepRequest {
   std::optional<Shard> shard;
   int threads = 0;  // 0: OpenMP's default (OMP_NUM_THREADS or all cores)
   std::string command_line;
+  PointCallback on_point;  // e.g. the Python module's progress callback; empty: none
 };
 
 // Runs the sweep; returns the process exit status (0 done, 128 + signal when interrupted).
