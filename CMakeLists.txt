@@ -10,6 +10,8 @@ option(TETHER_BUILD_PROGRAM "Build the tether command line and tether::sweep (ne
        ${PROJECT_IS_TOP_LEVEL})
 option(TETHER_WITH_HDF5 "Build tether::io, the HDF5 result files" ${PROJECT_IS_TOP_LEVEL})
 option(TETHER_WITH_MPI "Build MPI support into the sweep driver" OFF)
+option(TETHER_BUILD_PYTHON "Build the Python module (python/; needs pybind11, skipped with a message if missing)"
+       ${PROJECT_IS_TOP_LEVEL})
 option(TETHER_INSTALL "Generate the install rules (cmake --install) and the tether CMake package" ${PROJECT_IS_TOP_LEVEL})
 if(TETHER_BUILD_PROGRAM)
   set(TETHER_WITH_HDF5 ON)
@@ -53,6 +55,31 @@ if(TETHER_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
 endif()
 
+# The Python module links the same static libraries as the `tether` program, so that both run
+# the same machine code (python/tests compares their HDF5 output bit for bit). A module is a
+# shared object, so those libraries are compiled position-independent, with
+# -fno-semantic-interposition so that calls inside them stay direct and inlinable as in PIE.
+if(TETHER_BUILD_PYTHON AND TETHER_BUILD_PROGRAM)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # the Debian interpreter, whose pybind11 and numpy we use
+  endif()
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+  else()
+    message(STATUS "tether: pybind11 (or the Python headers) not found: the Python module is skipped "
+                   "(Debian: apt-get install pybind11-dev python3-pybind11; scripts/setup installs them)")
+    set(TETHER_BUILD_PYTHON OFF)
+  endif()
+elseif(TETHER_BUILD_PYTHON)
+  set(TETHER_BUILD_PYTHON OFF)  # it runs the subcommands, which come with the program
+endif()
+
 include(GNUInstallDirs)
 
 # Provenance: the commit is baked in at configure time (version.hpp: `tether --version`, the
@@ -81,6 +108,10 @@ if(TETHER_BUILD_TESTS)
   endif()
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(TETHER_BUILD_PYTHON)
+  add_subdirectory(python)  # after tests/: it registers the pytest suite with ctest
 endif()
 
 if(TETHER_INSTALL)
