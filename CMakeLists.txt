@@ -59,6 +59,8 @@ endif()
 # the same machine code (python/tests compares their HDF5 output bit for bit). A module is a
 # shared object, so those libraries are compiled position-independent, with
 # -fno-semantic-interposition so that calls inside them stay direct and inlinable as in PIE.
+# Measured (callgrind, Fig. 4 run): the same bits, +1.3% instructions (+1.7% in the full
+# model's RHS, its global data reached through the GOT); -DTETHER_BUILD_PYTHON=OFF avoids it.
 if(TETHER_BUILD_PYTHON AND TETHER_BUILD_PROGRAM)
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python_EXECUTABLE /usr/bin/python3)  # the Debian interpreter, whose pybind11 and numpy we use
