@@ -176,3 +176,41 @@ TEST_CASE("too few crossings within max_duration: not_converged with NaN padding
   CHECK(p.times.tail(3).array().isNaN().all());
   CHECK(p.final_state.size() == 0);
 }
+
+TEST_CASE("the section argument: system_section, a hyperplane and a callable", "[orbit_diagram]") {
+  // Harmonic oscillators x'' = −ω² x from (1, 0): amplitude 1 whatever ω. Oracles: the
+  // hyperplane x = 0 is the system's own section (the same bits); upward crossings of v = 0 are
+  // the turning points x = −1; a callable in t samples the stroboscopic map x = cos(ω t_k).
+  const std::vector<double> grid{0.5, 1.0, 2.0};
+  const auto make = [](double w) { return HarmonicOscillator{w}; };
+  const State start = (State(2) << 1.0, 0.0).finished();
+  OrbitDiagramOptions options;
+  options.transient_crossings = 2;
+  options.samples = 3;
+  const OrbitDiagramResult own = orbit_diagram(grid, make, start, 0.0, position_velocity, tight(), options);
+  const OrbitDiagramResult named = orbit_diagram(grid, make, start, 0.0, system_section, position_velocity, tight(), options);
+  const OrbitDiagramResult plane =
+      orbit_diagram(grid, make, start, 0.0, Hyperplane{(State(2) << 1.0, 0.0).finished(), 0.0}, position_velocity, tight(), options);
+  const OrbitDiagramResult turning =
+      orbit_diagram(grid, make, start, 0.0, Hyperplane{(State(2) << 0.0, 1.0).finished(), 0.0}, position_velocity, tight(), options);
+  const auto every_3s = [](const State&, double t) { return std::sin(2.0 * std::numbers::pi * t / 3.0); };
+  const OrbitDiagramResult clock = orbit_diagram(grid, make, start, 0.0, every_3s, position_velocity, tight(), options);
+  for (const OrbitDiagramResult* r : {&own, &named, &plane, &turning, &clock}) {
+    INFO(r->message);
+    REQUIRE(r->status == Status::ok);
+  }
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    INFO("omega = " << grid[i]);
+    CHECK(named.points[i].samples == own.points[i].samples);
+    CHECK(plane.points[i].samples == own.points[i].samples);
+    CHECK(plane.points[i].times == own.points[i].times);
+    for (Eigen::Index k = 0; k < 3; ++k) {
+      CHECK_THAT(own.points[i].samples(k, 0), WithinAbs(0.0, 1e-9));
+      CHECK_THAT(turning.points[i].samples(k, 0), WithinAbs(-1.0, 1e-9));
+      CHECK_THAT(turning.points[i].samples(k, 1), WithinAbs(0.0, 1e-9));
+      const double t = clock.points[i].times[k];
+      CHECK_THAT(t, WithinAbs(3.0 * static_cast<double>(k + 3), 1e-9));
+      CHECK_THAT(clock.points[i].samples(k, 0), WithinAbs(std::cos(grid[i] * t), 1e-9));
+    }
+  }
+}

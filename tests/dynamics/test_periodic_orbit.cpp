@@ -153,6 +153,33 @@ TEST_CASE("perigee-map fixed points at e -> 0 have the multipliers exp(λT) of t
   }
 }
 
+TEST_CASE("continuation takes the same section argument as periodic_orbit", "[periodic]") {
+  // The forced oscillator's own section is sin(Ω t). Passed by name (system_section) it gives
+  // the same bits as the overload without a section; passed as a callable, the same fixed
+  // points. Oracle: the analytic steady state at phase 0.
+  const std::vector<double> grid{0.8, 1.2};
+  const auto make = [](double w) { return ForcedOscillator{1.0, 0.1, 1.0, w}; };
+  const auto period = [](const ForcedOscillator& o) { return 2 * constants::pi / o.drive_frequency; };
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-12;
+  const auto phase = [](const State&, double t, double w) { return std::sin(w * t); };
+  const ContinuationResult own = continue_periodic_orbit(grid, make, period, State::Zero(2), 0.0, s);
+  const ContinuationResult named = continue_periodic_orbit(grid, make, period, State::Zero(2), 0.0, system_section, s);
+  REQUIRE(own.status == Status::ok);
+  REQUIRE(named.status == Status::ok);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const double w = grid[i];
+    CHECK(named.points[i].orbit.state == own.points[i].orbit.state);
+    // a callable fixes one section for the whole grid, so run it point by point
+    const auto mine = [&](const State& x, double t) { return phase(x, t, w); };
+    const ContinuationResult one = continue_periodic_orbit({w}, make, period, State::Zero(2), 0.0, mine, s);
+    REQUIRE(one.status == Status::ok);
+    CHECK((one.points[0].orbit.state - make(w).steady_state(0.0)).cwiseAbs().maxCoeff() < 1e-10);
+    CHECK((own.points[i].orbit.state - make(w).steady_state(0.0)).cwiseAbs().maxCoeff() < 1e-10);
+    if (i == 0) CHECK(one.points[0].orbit.state == own.points[0].orbit.state);  // same seed, same section
+  }
+}
+
 TEST_CASE("continuation in e: the reduced model's θ = 0 branch follows the rigid dumbbell's", "[periodic][dumbbell]") {
   // Second method: the dumbbell's 2-D perigee map. Both branches start at the circular
   // equilibrium (e = 0, dimension 4 or 2) and change dimension at e > 0 (ν appended).

@@ -170,10 +170,10 @@ class BlockRecorder {
       r.history.row(static_cast<Eigen::Index>(i)) = history_[i].transpose();
     }
     if (r.status == Status::ok) {
-      r.message = std::to_string(done_) + " blocks of " + std::to_string(tau_) + " time units";
+      r.message = std::to_string(done_) + " blocks of " + number(tau_) + " time units";
       if (std::isfinite(tolerance) && !(r.errors.array() <= tolerance).all()) {
         r.status = Status::not_converged;
-        r.message += "; an error estimate exceeds tolerance = " + std::to_string(tolerance) +
+        r.message += "; an error estimate exceeds tolerance = " + number(tolerance) +
                      (complete < 8 ? " (fewer than 8 batches: no estimate)" : "");
       }
     }
@@ -300,8 +300,8 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
         const double r = qr.matrixQR()(j, j);
         if (!(std::abs(r) > 0.0) || !std::isfinite(r)) {
           result.status = Status::not_converged;
-          result.message = "tangent vectors became degenerate at t = " + std::to_string(t_end) + " (R(" +
-                           std::to_string(j) + "," + std::to_string(j) + ") = " + std::to_string(r) +
+          result.message = "tangent vectors became degenerate at t = " + detail::number(t_end) + " (R(" +
+                           std::to_string(j) + "," + std::to_string(j) + ") = " + detail::number(r) +
                            "); shorten renormalisation_interval";
           break;
         }
@@ -373,7 +373,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
       const double d = separation.norm();
       if (!(d > 0.0) || !std::isfinite(d)) {
         result.status = Status::not_converged;
-        result.message = "trajectory separation became " + std::to_string(d) + " at t = " + std::to_string(t_end) +
+        result.message = "trajectory separation became " + detail::number(d) + " at t = " + detail::number(t_end) +
                          "; change the separation or renormalisation_interval";
         break;
       }

@@ -2,8 +2,8 @@
 // Orbit (bifurcation) diagram over a parameter grid (physics.md §7).
 //
 // For each grid value p: sys = make_system(p); integrate from the seed state, discard the
-// first N_tr crossings of the system's own section (sys.section(x, t), perigee passage for
-// the tether models), then record obs(sys, x, t) at the next N crossings, located exactly
+// first N_tr crossings of the section (by default the system's own, sys.section(x, t), perigee
+// passage for the tether models; or any section argument of poincare.hpp), then record obs(sys, x, t) at the next N crossings, located exactly
 // as in poincare.hpp.
 //
 // Seeds:
@@ -27,6 +27,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "tether/analysis/poincare.hpp"
@@ -73,10 +74,12 @@ concept Observable = requires(const F& obs, const S& sys, const State& x, double
 };
 
 // One grid point: N_tr crossings discarded, N observed. `parameter` is only recorded.
-template <System S, class Obs>
-  requires HasSection<S> && Observable<Obs, S>
-OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const State& x0, double t0, const Obs& obs,
-                                      const IntegratorSettings& settings, const OrbitDiagramOptions& options) {
+// `section`: system_section, a Hyperplane or a callable g(x, t) (poincare.hpp).
+template <System S, class G, class Obs>
+  requires SectionFor<G, S> && Observable<Obs, S>
+OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const State& x0, double t0, const G& section,
+                                      const Obs& obs, const IntegratorSettings& settings,
+                                      const OrbitDiagramOptions& options) {
   OrbitDiagramPoint point;
   point.parameter = parameter;
   point.initial_state = x0;
@@ -105,7 +108,7 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
   scan.max_crossings = n_samples;
   scan.transient_crossings = options.transient_crossings;
   scan.t_max = t0 + options.max_duration;
-  const PoincareResult crossings = poincare_section(sys, x0, t0, settings, scan);
+  const PoincareResult crossings = poincare_section(sys, x0, t0, section_function(sys, section), settings, scan);
   point.work = crossings.work;
 
   point.recorded = static_cast<long>(crossings.times.size());
@@ -132,14 +135,24 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
   return point;
 }
 
-// The whole sweep, sequentially, in grid order. make_system(p) must return a System with a
-// section; its exceptions (e.g. a rejected parameter value) are recorded as invalid_argument.
-template <class MakeSystem, class Obs>
+// The system's own section.
+template <System S, class Obs>
+  requires HasSection<S> && Observable<Obs, S>
+OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const State& x0, double t0, const Obs& obs,
+                                      const IntegratorSettings& settings, const OrbitDiagramOptions& options) {
+  return orbit_diagram_point(sys, parameter, x0, t0, system_section, obs, settings, options);
+}
+
+// The whole sweep, sequentially, in grid order. make_system(p) builds each point's system; its
+// exceptions (e.g. a rejected parameter value) are recorded as invalid_argument. `section`:
+// system_section (each point's own), a Hyperplane or a callable g(x, t), the same for every point.
+template <class MakeSystem, class G, class Obs>
 OrbitDiagramResult orbit_diagram(const std::vector<double>& grid, MakeSystem&& make_system, const State& x0, double t0,
-                                 const Obs& obs, const IntegratorSettings& settings,
+                                 const G& section, const Obs& obs, const IntegratorSettings& settings,
                                  const OrbitDiagramOptions& options) {
   using S = std::decay_t<std::invoke_result_t<MakeSystem&, double>>;
-  static_assert(HasSection<S>, "make_system must return a tether::System with section(x, t)");
+  static_assert(SectionFor<G, S>, "section must be system_section (for a System with section(x, t)), a Hyperplane "
+                                  "or a callable g(x, t)");
   static_assert(Observable<Obs, S>, "obs(sys, x, t) must return an Eigen vector");
 
   OrbitDiagramResult result;
@@ -161,7 +174,7 @@ OrbitDiagramResult orbit_diagram(const std::vector<double>& grid, MakeSystem&& m
       point.status = Status::invalid_argument;
       point.message = "make_system(" + detail::number(p) + ") failed: " + e.what();
     }
-    if (sys) point = orbit_diagram_point(*sys, p, seed, seed_time, obs, settings, options);
+    if (sys) point = orbit_diagram_point(*sys, p, seed, seed_time, section, obs, settings, options);
     if (point.status != Status::ok) {
       if (result.failed == 0) {
         result.status = point.status;
@@ -184,6 +197,14 @@ OrbitDiagramResult orbit_diagram(const std::vector<double>& grid, MakeSystem&& m
   if (result.failed == 0) result.message = std::to_string(grid.size()) + " points, all ok";
   else result.message = std::to_string(result.failed) + " of " + std::to_string(grid.size()) + " points failed; " + result.message;
   return result;
+}
+
+// The same with each point's own section.
+template <class MakeSystem, class Obs>
+OrbitDiagramResult orbit_diagram(const std::vector<double>& grid, MakeSystem&& make_system, const State& x0, double t0,
+                                 const Obs& obs, const IntegratorSettings& settings,
+                                 const OrbitDiagramOptions& options) {
+  return orbit_diagram(grid, std::forward<MakeSystem>(make_system), x0, t0, system_section, obs, settings, options);
 }
 
 }  // namespace tether::analysis

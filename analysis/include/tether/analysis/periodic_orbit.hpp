@@ -535,10 +535,15 @@ PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, c
 // The same with the system's own section (perigee passage for the tether models).
 template <System S>
   requires HasSection<S>
+PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, SystemSection,
+                                   const IntegratorSettings& settings, const PeriodicOrbitOptions& opt = {}) {
+  return periodic_orbit(sys, seed, t0, section_function(sys, system_section), settings, opt);
+}
+template <System S>
+  requires HasSection<S>
 PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, const IntegratorSettings& settings,
                                    const PeriodicOrbitOptions& opt = {}) {
-  const auto section = [&sys](const State& x, double t) { return static_cast<double>(sys.section(x, t)); };
-  return periodic_orbit(sys, seed, t0, section, settings, opt);
+  return periodic_orbit(sys, seed, t0, system_section, settings, opt);
 }
 
 // Fixed point of the stroboscopic map x ↦ φ(t0 + period; x, t0) (period mode; B = I).
@@ -594,17 +599,18 @@ struct ResizeSeed {
   }
 };
 
-// Natural-parameter continuation along `grid` with each system's own section:
-// make_system(p) builds the system, return_scale(sys) its nominal return time (the window for
-// crossings, see ContinuationOptions), seed the starting guess for grid[0]. After a failed
-// point the next one is seeded from the last converged point.
-template <class MakeSystem, class ReturnScale, class Reseed = ResizeSeed>
+// Natural-parameter continuation along `grid`: make_system(p) builds the system,
+// return_scale(sys) its nominal return time (the window for crossings, see
+// ContinuationOptions), seed the starting guess for grid[0]; `section` is system_section (each
+// point's own), a Hyperplane or a callable g(x, t), as in poincare.hpp. After a failed point the
+// next one is seeded from the last converged point.
+template <class MakeSystem, class ReturnScale, class G, class Reseed = ResizeSeed>
+  requires SectionFor<G, std::decay_t<std::invoke_result_t<MakeSystem&, double>>>
 ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, MakeSystem&& make_system,
-                                           ReturnScale&& return_scale, const State& seed, double t0,
+                                           ReturnScale&& return_scale, const State& seed, double t0, const G& section,
                                            const IntegratorSettings& settings, const ContinuationOptions& opt = {},
                                            Reseed&& reseed = {}) {
   using S = std::decay_t<std::invoke_result_t<MakeSystem&, double>>;
-  static_assert(HasSection<S>, "make_system must return a tether::System with section(x, t)");
   ContinuationResult result;
   std::vector<std::pair<double, State>> solved;  // converged (parameter, fixed point)
   std::vector<std::vector<State>> solved_nodes;  // their interior shooting nodes
@@ -640,7 +646,7 @@ ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, Make
       shooting.min_return_time = opt.min_return_fraction * scale;
       shooting.max_return_time = opt.max_return_fraction * scale;
       shooting.return_time_estimate = scale;
-      point.orbit = periodic_orbit(*sys, guess, t0, settings, shooting);
+      point.orbit = periodic_orbit(*sys, guess, t0, section_function(*sys, section), settings, shooting);
       if (point.orbit.status == Status::ok) {
         solved.emplace_back(p, point.orbit.state);
         solved_nodes.emplace_back(point.orbit.nodes.begin() + 1, point.orbit.nodes.end());
@@ -658,6 +664,16 @@ ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, Make
   if (result.failed == 0) result.message = std::to_string(grid.size()) + " points, all converged";
   else result.message = std::to_string(result.failed) + " of " + std::to_string(grid.size()) + " points failed; " + result.message;
   return result;
+}
+
+// The same with each point's own section.
+template <class MakeSystem, class ReturnScale, class Reseed = ResizeSeed>
+ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, MakeSystem&& make_system,
+                                           ReturnScale&& return_scale, const State& seed, double t0,
+                                           const IntegratorSettings& settings, const ContinuationOptions& opt = {},
+                                           Reseed&& reseed = {}) {
+  return continue_periodic_orbit(grid, std::forward<MakeSystem>(make_system), std::forward<ReturnScale>(return_scale),
+                                 seed, t0, system_section, settings, opt, std::forward<Reseed>(reseed));
 }
 
 }  // namespace tether::analysis

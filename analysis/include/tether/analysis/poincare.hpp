@@ -46,6 +46,26 @@ template <class F>
 concept SectionFunction = std::regular_invocable<const F&, const State&, double> &&
                           std::convertible_to<std::invoke_result_t<const F&, const State&, double>, double>;
 
+// The section argument that every analysis taking a section accepts (poincare_section,
+// orbit_diagram, periodic_orbit, continue_periodic_orbit): `system_section` (the system's own
+// sys.section(x, t); in a sweep, each point's system), a Hyperplane, or any callable g(x, t).
+struct SystemSection {};
+inline constexpr SystemSection system_section{};
+
+template <class G, class S>
+concept SectionFor = (std::same_as<G, SystemSection> && HasSection<S>) || SectionFunction<G>;
+
+// The section as a callable g(x, t) for the system `sys`.
+template <System S, class G>
+  requires SectionFor<G, S>
+auto section_function(const S& sys, const G& section) {
+  if constexpr (std::same_as<G, SystemSection>) {
+    return [&sys](const State& x, double t) { return static_cast<double>(sys.section(x, t)); };
+  } else {
+    return section;
+  }
+}
+
 struct PoincareOptions {
   Direction direction = Direction::upward;
   long max_crossings = 1000;  // recorded crossings after which the scan stops (>= 0)
@@ -261,10 +281,15 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
 // Crossings of the system's own section, sys.section(x, t).
 template <System S>
   requires HasSection<S>
+PoincareResult poincare_section(const S& sys, const State& x0, double t0, SystemSection,
+                                const IntegratorSettings& settings, const PoincareOptions& options = {}) {
+  return poincare_section(sys, x0, t0, section_function(sys, system_section), settings, options);
+}
+template <System S>
+  requires HasSection<S>
 PoincareResult poincare_section(const S& sys, const State& x0, double t0, const IntegratorSettings& settings,
                                 const PoincareOptions& options = {}) {
-  const auto section = [&sys](const State& x, double t) { return static_cast<double>(sys.section(x, t)); };
-  return poincare_section(sys, x0, t0, section, settings, options);
+  return poincare_section(sys, x0, t0, system_section, settings, options);
 }
 
 struct StroboscopicOptions {
