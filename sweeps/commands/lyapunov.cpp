@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/lyapunov.hpp"
 #include "tether/analysis/result_file.hpp"
@@ -80,14 +82,24 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   so.total_time = total;
   so.renormalisation_interval = tau;
   so.history_stride = stride;
+  // The two methods run one after the other, each over [0, transient + total]: one progress
+  // line each.
+  std::optional<sweep::TimeProgress> progress;
+  const auto report = [&progress](double t) { progress->update(t); };
+  progress.emplace(0.0, transient + total, cl.quiet, "tether lyapunov (spectrum): ");
+  so.progress = report;
   const analysis::LyapunovResult spectrum = analysis::lyapunov_spectrum(model, x0, 0.0, settings, so);
+  progress->finish();
 
   analysis::TwoTrajectoryOptions to;
   to.transient_time = transient;
   to.total_time = total;
   to.renormalisation_interval = tau;
   to.history_stride = stride;
+  to.progress = report;
+  progress.emplace(0.0, transient + total, cl.quiet, "tether lyapunov (two trajectories): ");
   const analysis::LyapunovResult pair = analysis::largest_lyapunov_two_trajectory(model, x0, 0.0, settings, to);
+  progress->finish();
 
   ResultFile out(cl.output, cl.force);
   out.write_provenance({cl.text, model_name});

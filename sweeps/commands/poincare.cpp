@@ -6,6 +6,7 @@
 #include <iostream>
 #include <vector>
 
+#include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/poincare.hpp"
 #include "tether/analysis/result_file.hpp"
@@ -35,8 +36,13 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   options.max_crossings = c.analysis.samples;
   // A generous end time, so that a section that is never crossed cannot run forever.
   options.t_max = 2.0 * T * (c.analysis.transient_orbits + c.analysis.samples + 1);
+  // Progress against the expected end, one orbit per passage (t_max is only a safety net).
+  sweep::TimeProgress progress(0.0, T * (c.analysis.transient_orbits + c.analysis.samples), cl.quiet,
+                               "tether poincare: ");
+  options.progress = [&progress](double t) { progress.update(t); };
   const State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
   const analysis::PoincareResult r = analysis::poincare_section(model, x0, 0.0, integrator_settings(c), options);
+  progress.finish();
 
   const std::size_t n = r.times.size();
   std::vector<double> pitch(n), rate(n), anomaly(n);

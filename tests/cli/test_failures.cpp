@@ -162,15 +162,26 @@ TEST_CASE("a file that appears under the output name during the run is not repla
   CHECK(files_starting_with(dir, "race.h5.tmp-").empty());
 }
 
-TEST_CASE("a long simulate run reports its progress in simulated time", "[cli]") {
+TEST_CASE("a long simulate, poincare or lyapunov run reports its progress in simulated time", "[cli]") {
+  // TETHER_PROGRESS_SECONDS=0.3 shortens the initial 10 s of silence; each run takes seconds.
+  struct Run {
+    std::string arguments, prefix, end;
+  };
   const std::string dir = fresh_directory("progress");
-  const std::string run = " simulate --output.duration=2e5 --output.interval=100 -o " + dir + "/p.h5";
-  const auto r = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + run);
-  INFO(r.output);
-  REQUIRE(r.status == 0);
-  CHECK_THAT(r.output, Contains("tether simulate: t = ") && Contains(" of 200000 s (") && Contains("ETA"));
-  const auto quiet = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + run + " -q --force");
-  CHECK(quiet.output.find("t = ") == std::string::npos);
+  for (const Run& run : {Run{"simulate --output.duration=2e5 --output.interval=100", "tether simulate: ", "200000"},
+                         Run{"poincare --analysis.transient_orbits=0 --analysis.samples=30", "tether poincare: ",
+                             "164764"},  // 30 orbits of 5492.1 s
+                         Run{"lyapunov --analysis.exponents=1 --analysis.transient_orbits=0 "
+                             "--analysis.lyapunov_time=1e4",
+                             "tether lyapunov (spectrum): ", "10000"}}) {
+    const std::string command = " " + run.arguments + " -o " + dir + "/p.h5 --force";
+    const auto r = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + command);
+    INFO(command << " -> " << r.output);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.output, Contains(run.prefix + "t = ") && Contains(" of " + run.end + " s (") && Contains("ETA"));
+    const auto quiet = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + command + " -q");
+    CHECK(quiet.output.find("t = ") == std::string::npos);
+  }
 }
 
 TEST_CASE("a simulate run that exhausts its step budget fails with status 1 and keeps its samples", "[cli][failure]") {

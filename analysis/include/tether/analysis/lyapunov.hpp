@@ -68,6 +68,7 @@ struct LyapunovOptions {
   long history_stride = 1;               // record the running estimate every this many blocks (and the last)
   double tolerance = std::numeric_limits<double>::infinity();  // not_converged if an error estimate exceeds it
   double fd_scale = 1.0;                 // finite-difference scale of jacobian.hpp (systems without jacobian)
+  ProgressCallback progress;             // hears the time after each step, transient included
 };
 
 struct TwoTrajectoryOptions {
@@ -78,6 +79,7 @@ struct TwoTrajectoryOptions {
   double tolerance = std::numeric_limits<double>::infinity();
   double relative_separation = 1e-8;  // d0 = relative_separation·‖x‖ (‖x‖ after the transient; 1 if x = 0)
   double absolute_separation = 0.0;   // if > 0, d0 = absolute_separation instead [state units]
+  ProgressCallback progress;          // hears the time after each step, transient included
 };
 
 struct LyapunovResult {
@@ -116,10 +118,14 @@ inline Matrix generic_orthonormal(Eigen::Index n, Eigen::Index k) {
   return q;
 }
 
-// Integrates to t_end and leaves the interpolated state there in `out`.
+// Integrates to t_end and leaves the interpolated state there in `out`; `progress`, if set,
+// hears the time after every step.
 template <System S>
-void advance_to(DenseIntegrator<S>& integrator, double t_end, State& out) {
-  while (integrator.current_time() < t_end) integrator.step();
+void advance_to(DenseIntegrator<S>& integrator, double t_end, State& out, const ProgressCallback& progress = {}) {
+  while (integrator.current_time() < t_end) {
+    integrator.step();
+    if (progress) progress(integrator.current_time());
+  }
   integrator.state_at(t_end, out);
 }
 
@@ -234,13 +240,13 @@ class PairSystem {
 // Integrates only the trajectory over the transient; returns false (and fills r) on failure.
 template <System S>
 bool run_transient(const S& sys, State& x, double& t, double duration, const IntegratorSettings& settings,
-                   LyapunovResult& r) {
+                   LyapunovResult& r, const ProgressCallback& progress) {
   if (duration <= 0.0) return true;
   DenseIntegrator<S> integrator(sys, settings);
   try {
     integrator.initialize(x, t);
     State out;
-    advance_to(integrator, t + duration, out);
+    advance_to(integrator, t + duration, out, progress);
     x = out;
     t += duration;
     r.work += integrator.counters();
@@ -280,7 +286,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
 
   State x = x0;
   double t = t0;
-  if (!detail::run_transient(sys, x, t, options.transient_time, settings, result)) return result;
+  if (!detail::run_transient(sys, x, t, options.transient_time, settings, result, options.progress)) return result;
 
   const TangentSystem<S> tangent(sys, k, options.fd_scale);
   DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
@@ -293,7 +299,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
       const double t_begin = t_start + static_cast<double>(b) * tau;
       const double t_end = t_start + static_cast<double>(b + 1) * tau;
       integrator.initialize(y, t_begin);
-      detail::advance_to(integrator, t_end, y);
+      detail::advance_to(integrator, t_end, y, options.progress);
       const Eigen::HouseholderQR<Matrix> qr(tangent.tangent_part(y));
       Matrix q = qr.householderQ() * Matrix::Identity(n, k);
       for (Eigen::Index j = 0; j < k; ++j) {
@@ -349,7 +355,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
 
   State x = x0;
   double t = t0;
-  if (!detail::run_transient(sys, x, t, options.transient_time, settings, result)) return result;
+  if (!detail::run_transient(sys, x, t, options.transient_time, settings, result, options.progress)) return result;
 
   const double norm = x.norm();
   const double d0 = options.absolute_separation > 0.0 ? options.absolute_separation
@@ -368,7 +374,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
       const double t_begin = t_start + static_cast<double>(b) * tau;
       const double t_end = t_start + static_cast<double>(b + 1) * tau;
       integrator.initialize(y, t_begin);
-      detail::advance_to(integrator, t_end, y);
+      detail::advance_to(integrator, t_end, y, options.progress);
       separation = y.tail(n) - y.head(n);
       const double d = separation.norm();
       if (!(d > 0.0) || !std::isfinite(d)) {

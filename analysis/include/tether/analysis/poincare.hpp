@@ -51,6 +51,7 @@ struct PoincareOptions {
   long max_crossings = 1000;  // recorded crossings after which the scan stops (>= 0)
   double t_max = std::numeric_limits<double>::infinity();  // absolute end time of the scan
   long transient_crossings = 0;  // crossings counted but not recorded before the first recorded one
+  ProgressCallback progress;     // hears the time after each step
 };
 
 struct PoincareResult {
@@ -139,8 +140,9 @@ inline bool is_crossing(double g_before, double g_after, Direction direction) {
 template <System S, SectionFunction Section>
 class SectionScanner {
  public:
-  SectionScanner(DenseIntegrator<S>& integrator, const Section& section, Direction direction)
-      : integrator_(integrator), section_(section), direction_(direction),
+  SectionScanner(DenseIntegrator<S>& integrator, const Section& section, Direction direction,
+                 ProgressCallback progress = {})
+      : integrator_(integrator), section_(section), direction_(direction), progress_(std::move(progress)),
         start_time_(integrator.current_time()),
         g_prev_(section_(integrator.current_state(), start_time_)) {}
 
@@ -151,6 +153,7 @@ class SectionScanner {
   bool next(double t_max, bool refine, double& t, State& x) {
     while (integrator_.current_time() < t_max) {
       integrator_.step();
+      if (progress_) progress_(integrator_.current_time());
       const double t0 = integrator_.previous_time();
       const double t1 = integrator_.current_time();
       const double g0 = g_prev_;
@@ -183,6 +186,7 @@ class SectionScanner {
   DenseIntegrator<S>& integrator_;
   const Section& section_;
   Direction direction_;
+  ProgressCallback progress_;
   double start_time_;
   double g_prev_;
   State scratch_;
@@ -212,7 +216,7 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
 
   DenseIntegrator<S> integrator(sys, settings);
   integrator.initialize(x0, t0);
-  detail::SectionScanner<S, Section> scanner(integrator, section, options.direction);
+  detail::SectionScanner<S, Section> scanner(integrator, section, options.direction, options.progress);
   result.times.reserve(static_cast<std::size_t>(std::min(options.max_crossings, 100000L)));
   result.states.reserve(result.times.capacity());
   try {

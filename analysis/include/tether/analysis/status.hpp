@@ -3,6 +3,7 @@
 // `status` and a human-readable `message`; algorithms never throw for numerical trouble
 // (an integration failure, too few section crossings) and never print.
 #include <cstdio>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -30,6 +31,10 @@ inline std::string_view to_string(Status s) {
   }
   return "unknown";
 }
+
+// Called with the integration time after each step of a long analysis, so that the caller
+// (the command line) can show progress; the algorithm itself never prints. Empty: no calls.
+using ProgressCallback = std::function<void(double t)>;
 
 namespace detail {
 // A number for a message, as printf's %g (six significant digits): "3.2e-12", "0.5",
