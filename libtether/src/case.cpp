@@ -369,6 +369,18 @@ void validate(const Case& c) {
                       count_text(total / tau) + " renormalisation blocks, expected at most " +
                       count_text(max_lyapunov_blocks));
   }
+  // Drag: the density law is fitted for 200-600 km (physics.md §4); above that it is an
+  // extrapolation, so an orbit whose apogee lies higher is refused rather than run on it.
+  if (c.environment.drag) {
+    const double rp = constants::earth_radius + c.orbit.perigee_altitude;
+    const double apogee = rp * (1.0 + c.orbit.eccentricity) / (1.0 - c.orbit.eccentricity) - constants::earth_radius;
+    if (!(apogee <= constants::max_drag_altitude))
+      throw CaseError("orbit.eccentricity = " + format_number(c.orbit.eccentricity) +
+                      " is not allowed with environment.drag = true: with orbit.perigee_altitude = " +
+                      format_number(c.orbit.perigee_altitude) + " m the apogee altitude is " + format_number(std::round(apogee)) +
+                      " m, expected at most " + format_number(constants::max_drag_altitude) +
+                      " m (the top of the atmosphere model's fitted range, 200-600 km)");
+  }
   const KeySpec* swept = find_key(c.analysis.parameter);
   if (!swept || swept->kind != KeySpec::Kind::real)
     throw CaseError("analysis.parameter = " + c.analysis.parameter +

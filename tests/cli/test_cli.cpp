@@ -155,6 +155,11 @@ TEST_CASE("numbers in every option are parsed whole and checked, and nothing is 
        "--analysis.renormalisation_interval=1e-300",
        "analysis.renormalisation_interval = 1e-300 s is not allowed: analysis.lyapunov_time = 6000 s makes 6e+303 "
        "renormalisation blocks, expected at most 10000000"},
+      {"simulate --environment.drag=true --orbit.eccentricity=0.1",
+       "orbit.eccentricity = 0.1 is not allowed with environment.drag = true: with orbit.perigee_altitude = 350000 m "
+       "the apogee altitude is 1845111 m, expected at most 600000 m"},
+      {"bifurcation --environment.drag=true --analysis.from=0 --analysis.to=0.1 --analysis.count=3",
+       "orbit.eccentricity = 0.1 is not allowed with environment.drag = true"},
   };
   for (const Case& c : cases) {
     const fs::path out = scratch("numbers.h5");

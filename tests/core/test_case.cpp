@@ -109,5 +109,18 @@ TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bo
   Case own_grid;
   own_grid.analysis.parameter = "analysis.from";
   CHECK_THROWS_WITH(validate(own_grid), Catch::Contains("analysis.parameter = analysis.from is not allowed"));
+  // With drag, the apogee must stay within the density fit (at most 600 km): from a 350 km
+  // perigee, e = 0.01 reaches 486 km, e = 0.02 reaches 625 km. Without drag, no such bound.
+  Case drag;
+  drag.environment.drag = true;
+  drag.orbit.eccentricity = 0.01;
+  CHECK_NOTHROW(validate(drag));
+  drag.orbit.eccentricity = 0.02;
+  CHECK_THROWS_WITH(validate(drag),
+                    "orbit.eccentricity = 0.02 is not allowed with environment.drag = true: with "
+                    "orbit.perigee_altitude = 350000 m the apogee altitude is 624612 m, expected at most 600000 m "
+                    "(the top of the atmosphere model's fitted range, 200-600 km)");
+  drag.environment.drag = false;
+  CHECK_NOTHROW(validate(drag));
   CHECK_NOTHROW(validate(Case{}));
 }

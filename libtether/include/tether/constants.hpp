@@ -12,5 +12,6 @@ inline constexpr double stefan_boltzmann = 5.67e-8;   // σ [W/(m^2 K^4)]
 inline constexpr double earth_temperature = 288.0;    // Earth equivalent blackbody T_e [K]
 inline constexpr double solar_pressure = 4.65e-6;     // P_sun [N/m^2]
 inline constexpr double min_altitude = 100e3;         // below this the atmosphere model is invalid [m]
+inline constexpr double max_drag_altitude = 600e3;    // top of the density fit's range, 200-600 km (physics.md §4) [m]
 
 }  // namespace tether::constants
