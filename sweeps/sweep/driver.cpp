@@ -150,7 +150,7 @@ Outcome compute_point(const Case& base, const Grid& grid, std::size_t index, con
   Outcome out;
   PointRecord& r = out.record;
   r.index = static_cast<std::int64_t>(index);
-  r.parameter = grid.values[index];
+  r.parameter = grid.value(index);
   const auto n = static_cast<std::size_t>(base.analysis.samples);
   r.time.assign(n, nan);
   r.pitch.assign(n, nan);
@@ -367,7 +367,7 @@ void run_unit(const Unit& unit, Work& w) {
     last = std::move(o.record);
     seed = w.continuation && last.status == 0 ? &last.final_state : nullptr;
   }
-  if (unit.count > 1) {
+  if (unit.count > 1 && ok + failed > 0) {  // a chain done before a resume says nothing
     const std::lock_guard<std::mutex> guard(w.lock);
     w.progress.unit_done("chain of points " + std::to_string(unit.first) + "-" +
                          std::to_string(unit.first + unit.count - 1) + ": " + std::to_string(ok) + " computed ok, " +
@@ -376,7 +376,7 @@ void run_unit(const Unit& unit, Work& w) {
 }
 
 template <class Model>
-void run_units(const std::vector<Unit>& units, Work& w, int threads) {
+void run_units(const Units& units, Work& w, int threads) {
   const long n = static_cast<long>(units.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long u = 0; u < n; ++u) {
@@ -393,12 +393,12 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   const Case& c = req.config;
   const Grid grid = make_grid(c);
   const bool continuation = c.analysis.seeding == "continuation";
-  std::vector<Unit> units = work_units(c, grid.values.size());
-  if (req.shard) units = deal(units, req.shard->index - 1, req.shard->count);
+  Units units = work_units(c, grid.size());
+  if (req.shard) units = units.deal(req.shard->index - 1, req.shard->count);
   std::size_t scope_points = 0;
-  for (const Unit& u : units) scope_points += u.count;
+  for (std::size_t k = 0; k < units.size(); ++k) scope_points += units[k].count;
 
-  const CheckpointHeader header{case_hash(c, grid), static_cast<std::int64_t>(grid.values.size()),
+  const CheckpointHeader header{case_hash(c, grid), static_cast<std::int64_t>(grid.size()),
                                 c.analysis.samples};
   const bool root = mpi.rank() == 0;
   const bool talk = root && !req.quiet;
@@ -428,19 +428,21 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   }
   mpi.barrier();
 
-  std::vector<Unit> missing;
-  std::size_t already = 0;
-  for (const Unit& u : units) {
+  // Points already done count only where there are checkpoints; the units are dealt to the
+  // ranks as in the first run (a unit done already is skipped point by point in run_unit).
+  const auto done_in = [&done](const Unit& u) {
     std::size_t have = 0;
-    for (std::size_t i = u.first; i < u.first + u.count; ++i) have += done.count(static_cast<std::int64_t>(i));
-    already += have;
-    if (have < u.count) missing.push_back(u);
-  }
-  const std::vector<Unit> mine = deal(missing, mpi.rank(), mpi.size());
+    if (!done.empty())
+      for (std::size_t i = u.first; i < u.first + u.count; ++i) have += done.count(static_cast<std::int64_t>(i));
+    return have;
+  };
+  std::size_t already = 0;
+  for (std::size_t k = 0; k < units.size() && !done.empty(); ++k) already += done_in(units[k]);
+  const Units mine = units.deal(mpi.rank(), mpi.size());
   std::size_t my_points = 0, my_done = 0;
-  for (const Unit& u : mine) {
-    my_points += u.count;
-    for (std::size_t i = u.first; i < u.first + u.count; ++i) my_done += done.count(static_cast<std::int64_t>(i));
+  for (std::size_t k = 0; k < mine.size() && mpi.size() > 1; ++k) {
+    my_points += mine[k].count;
+    my_done += done_in(mine[k]);
   }
   const int threads = req.threads > 0 ? req.threads : omp_get_max_threads();
   if (talk && req.resume && already > 0)
@@ -494,7 +496,8 @@ int sweep(const SweepRequest& req, const Mpi& mpi) {
   std::map<std::int64_t, PointRecord> results = std::move(done);
   for (PointRecord& r : gathered) results.emplace(r.index, std::move(r));
   std::vector<PointRecord> records;
-  for (const Unit& u : units) {
+  for (std::size_t k = 0; k < units.size(); ++k) {
+    const Unit u = units[k];
     for (std::size_t i = u.first; i < u.first + u.count; ++i) {
       const auto it = results.find(static_cast<std::int64_t>(i));
       if (it == results.end()) throw CheckpointError("point " + std::to_string(i) + " was never computed");

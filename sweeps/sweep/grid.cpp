@@ -15,6 +15,12 @@ std::string exact_text(double v) {
   return buf;
 }
 
+double Grid::value(std::size_t i) const {
+  if (!listed.empty()) return listed.at(i);
+  if (i >= count) throw std::out_of_range("grid point " + std::to_string(i) + " of " + std::to_string(count));
+  return count == 1 ? from : i == count - 1 ? to : from + (to - from) * static_cast<double>(i) / static_cast<double>(count - 1);
+}
+
 Grid make_grid(const Case& c) {
   Grid g;
   g.parameter = c.analysis.parameter;
@@ -22,33 +28,35 @@ Grid make_grid(const Case& c) {
   if (list.find_first_not_of(" \t") != std::string::npos) {
     for (std::size_t begin = 0; begin <= list.size();) {
       const std::size_t end = std::min(list.find(',', begin), list.size());
-      g.values.push_back(std::strtod(list.substr(begin, end - begin).c_str(), nullptr));  // checked by the case
+      g.listed.push_back(std::strtod(list.substr(begin, end - begin).c_str(), nullptr));  // checked by the case
       begin = end + 1;
     }
   } else {
-    const int n = c.analysis.count;
-    for (int i = 0; i < n; ++i) {
-      const double v = n == 1 ? c.analysis.from
-                       : i == n - 1 ? c.analysis.to
-                                    : c.analysis.from + (c.analysis.to - c.analysis.from) * i / (n - 1);
-      g.values.push_back(v);
-    }
+    g.from = c.analysis.from;
+    g.to = c.analysis.to;
+    g.count = static_cast<std::size_t>(c.analysis.count);
   }
-  // Every value must make a valid case: the error names the key, the value and the range.
-  for (std::size_t i = 0; i < g.values.size(); ++i) {
+  // The values must make valid cases: the error names the key, the value and the range.
+  const auto check = [&](std::size_t i) {
     try {
       (void)point_case(c, g, i);
     } catch (const CaseError& e) {
       throw CaseError(std::string(e.what()) + " (grid point " + std::to_string(i) + " of analysis." +
-                      (list.empty() ? "from/to/count" : "values") + ")");
+                      (g.listed.empty() ? "from/to/count" : "values") + ")");
     }
+  };
+  if (g.listed.empty()) {
+    check(0);
+    if (g.count > 1) check(g.count - 1);
+  } else {
+    for (std::size_t i = 0; i < g.listed.size(); ++i) check(i);
   }
   return g;
 }
 
 Case point_case(const Case& base, const Grid& grid, std::size_t i) {
   Case c = base;
-  set_case_value(c, grid.parameter, exact_text(grid.values.at(i)));
+  set_case_value(c, grid.parameter, exact_text(grid.value(i)));
   validate(c);
   return c;
 }
@@ -60,13 +68,28 @@ std::string coordinate_name(const std::string& parameter) {
   return s;
 }
 
-std::vector<Unit> work_units(const Case& c, std::size_t points) {
-  std::vector<Unit> units;
+Units::Units(std::size_t points, std::size_t block)
+    : points_(points), block_(std::max<std::size_t>(block, 1)), size_((points + block_ - 1) / block_) {}
+
+Unit Units::operator[](std::size_t k) const {
+  const std::size_t first = (first_ + k * stride_) * block_;
+  return {first, std::min(block_, points_ - first)};
+}
+
+Units Units::deal(int part, int parts) const {
+  Units mine = *this;
+  const auto p = static_cast<std::size_t>(part), n = static_cast<std::size_t>(parts);
+  mine.first_ = first_ + p * stride_;
+  mine.stride_ = stride_ * n;
+  mine.size_ = size_ > p ? (size_ - p + n - 1) / n : 0;
+  return mine;
+}
+
+Units work_units(const Case& c, std::size_t points) {
   std::size_t block = 1;
   if (c.analysis.seeding == "continuation")
     block = c.analysis.continuation_block > 0 ? static_cast<std::size_t>(c.analysis.continuation_block) : points;
-  for (std::size_t first = 0; first < points; first += block) units.push_back({first, std::min(block, points - first)});
-  return units;
+  return Units(points, block);
 }
 
 Shard parse_shard(const std::string& text) {
@@ -84,13 +107,6 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<Unit> deal(const std::vector<Unit>& units, int part, int parts) {
-  std::vector<Unit> mine;
-  for (std::size_t u = static_cast<std::size_t>(part); u < units.size(); u += static_cast<std::size_t>(parts))
-    mine.push_back(units[u]);
-  return mine;
-}
-
 std::uint64_t fnv1a(const void* data, std::size_t size, std::uint64_t h) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < size; ++i) {
@@ -104,7 +120,10 @@ std::uint64_t case_hash(const Case& c, const Grid& grid) {
   std::string text = "tether bifurcation sweep\n";
   for (const KeySpec& k : case_keys()) text += k.full_name() + "=" + k.get(c) + "\n";
   std::uint64_t h = fnv1a(text.data(), text.size());
-  for (const double v : grid.values) h = fnv1a(&v, sizeof v, h);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const double v = grid.value(i);
+    h = fnv1a(&v, sizeof v, h);
+  }
   return h;
 }
 

@@ -23,12 +23,22 @@
 
 namespace tether::sweep {
 
+// Nothing here grows with the grid: a linear grid's values and the work units are computed
+// on demand, so that analysis.count near its maximum (1e7) costs nothing before the first
+// point; memory grows with the points computed, not with the grid.
 struct Grid {
-  std::string parameter;       // the swept key, e.g. "orbit.eccentricity"
-  std::vector<double> values;  // in sweep order
+  std::string parameter;        // the swept key, e.g. "orbit.eccentricity"
+  std::vector<double> listed;   // analysis.values, in sweep order; empty for a linear grid
+  double from = 0.0, to = 0.0;  // a linear grid: count points from `from` to `to` (both included)
+  std::size_t count = 0;
+  std::size_t size() const { return listed.empty() ? count : listed.size(); }
+  double value(std::size_t i) const;  // the i-th value in sweep order
 };
 
-// Builds the grid and checks every value against the swept key's range (CaseError).
+// Builds the grid and checks its values (CaseError): every listed value, or a linear grid's
+// two end points. The end points suffice: each key's range is an interval and each cross-key
+// check of tether::validate (sample, step and block counts, the apogee) is monotone in any
+// one key, so interior points pass when the ends do.
 Grid make_grid(const Case& c);
 // The case at grid point i: the base case with the swept key set to values[i].
 Case point_case(const Case& base, const Grid& grid, std::size_t i);
@@ -41,7 +51,20 @@ struct Unit {
   std::size_t first = 0;  // first grid index
   std::size_t count = 0;  // consecutive points, computed in order
 };
-std::vector<Unit> work_units(const Case& c, std::size_t points);
+// A set of work units, never stored: units number `first + k * stride` for k in [0, size()),
+// where unit u holds grid points [u * block, min((u + 1) * block, points)).
+class Units {
+ public:
+  Units(std::size_t points, std::size_t block);  // all of a grid's units
+  std::size_t size() const { return size_; }
+  Unit operator[](std::size_t k) const;
+  // The units at positions k with k mod parts == part (0-based): round-robin dealing.
+  Units deal(int part, int parts) const;
+
+ private:
+  std::size_t points_, block_, first_ = 0, stride_ = 1, size_;
+};
+Units work_units(const Case& c, std::size_t points);
 
 // --shard K/N, K in 1..N.
 struct Shard {
@@ -50,8 +73,6 @@ struct Shard {
   std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
 };
 Shard parse_shard(const std::string& text);  // throws cli::UsageError-like std::invalid_argument
-// The units of part `part` (0-based) of `parts`: u with u mod parts == part.
-std::vector<Unit> deal(const std::vector<Unit>& units, int part, int parts);
 
 // FNV-1a 64 of the resolved case (every key) and the grid values' bits: identifies a sweep.
 std::uint64_t case_hash(const Case& c, const Grid& grid);

@@ -30,15 +30,16 @@ TEST_CASE("a linear grid includes both ends exactly and an explicit list replace
   c.analysis.to = 0.4;
   c.analysis.count = 300;
   const Grid g = make_grid(c);
-  REQUIRE(g.values.size() == 300);
-  CHECK(g.values.front() == 0.0);
-  CHECK(g.values.back() == 0.4);
-  for (std::size_t i = 1; i < g.values.size(); ++i) CHECK(g.values[i] > g.values[i - 1]);
+  REQUIRE(g.size() == 300);
+  CHECK(g.value(0) == 0.0);
+  CHECK(g.value(299) == 0.4);
+  for (std::size_t i = 1; i < g.size(); ++i) CHECK(g.value(i) > g.value(i - 1));
   CHECK(coordinate_name(g.parameter) == "orbit_eccentricity");
 
   set_case_value(c, "analysis.values", "0.3, 0.1,0.2");
   const Grid listed = make_grid(c);
-  CHECK(listed.values == std::vector<double>{0.3, 0.1, 0.2});
+  CHECK(listed.listed == std::vector<double>{0.3, 0.1, 0.2});
+  CHECK(listed.size() == 3);
   CHECK(point_case(c, listed, 1).orbit.eccentricity == 0.1);
 }
 
@@ -56,21 +57,49 @@ TEST_CASE("work units are single points when fixed and chains when continuing, d
   Case c;
   CHECK(work_units(c, 5).size() == 5);
   c.analysis.seeding = "continuation";
-  const std::vector<Unit> whole = work_units(c, 5);
+  const Units whole = work_units(c, 5);
   REQUIRE(whole.size() == 1);
   CHECK(whole[0].count == 5);
   c.analysis.continuation_block = 2;
-  const std::vector<Unit> chains = work_units(c, 5);
+  const Units chains = work_units(c, 5);
   REQUIRE(chains.size() == 3);
   CHECK(chains[2].first == 4);
   CHECK(chains[2].count == 1);
-  const std::vector<Unit> second = deal(chains, 1, 2);
+  const Units second = chains.deal(1, 2);
   REQUIRE(second.size() == 1);
   CHECK(second[0].first == 2);
+  // Dealing twice (a shard, then MPI ranks) is dealing once to the product of the parts.
+  const Units shard = work_units(Case{}, 10).deal(1, 3);  // units 1, 4, 7
+  REQUIRE(shard.size() == 3);
+  CHECK(shard.deal(1, 2)[0].first == 4);
+  CHECK(shard.deal(0, 2).size() == 2);
+  CHECK(work_units(Case{}, 2).deal(2, 3).size() == 0);
   CHECK(parse_shard("3/4").index == 3);
   CHECK_THROWS_WITH(parse_shard("0/4"), Contains("1 <= K <= N"));
   CHECK_THROWS_WITH(parse_shard("5/4"), Contains("--shard 5/4 is not allowed"));
   CHECK_THROWS(parse_shard("2"));
+}
+
+TEST_CASE("a grid near the largest analysis.count holds no per-point storage", "[sweeps][grid]") {
+  // The grid and its units are computed on demand: making them for 1e7 points allocates
+  // nothing per point (and validates the two end points, not 1e7 cases), so a shard of one
+  // point of such a grid starts at once (tests/sweeps/test_sweeps_cli.cpp runs one).
+  Case c;
+  c.analysis.to = 0.5;
+  c.analysis.count = 10000000;
+  const Grid g = make_grid(c);
+  CHECK(g.size() == 10000000);
+  CHECK(g.listed.empty());
+  CHECK(g.value(9999999) == 0.5);
+  CHECK(g.value(5000000) == 0.5 * 5000000 / 9999999);
+  const Units units = work_units(c, g.size());
+  CHECK(units.size() == 10000000);
+  CHECK(sizeof(units) <= 6 * sizeof(std::size_t));
+  const Units one = units.deal(9999999 - 1, 9999999);  // shard 9999999/9999999: units 9999998, and no more
+  REQUIRE(one.size() == 1);
+  CHECK(one[0].first == 9999998);
+  c.analysis.to = 1.0;  // the last point, e = 1, is checked without building the others
+  CHECK_THROWS_WITH(make_grid(c), Contains("grid point 9999999"));
 }
 
 TEST_CASE("the case hash tells cases and grids apart", "[sweeps][grid]") {

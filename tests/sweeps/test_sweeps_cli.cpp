@@ -247,6 +247,19 @@ TEST_CASE("a build without MPI launched as several processes refuses, saying how
   CHECK(shell("OMPI_COMM_WORLD_SIZE=1 " + exe + " bifurcation" + small + " -o " + out).status == 0);
 }
 
+TEST_CASE("a shard of a grid near the largest analysis.count starts at once", "[sweeps][cli]") {
+  // 1e7 points, the last of 1e6 shards: 10 points. Memory and time before the first point
+  // grow with the points computed, not with the grid; before, building the grid's 1e7 cases
+  // and units took minutes and gigabytes. `timeout` is generous: the run takes about a second.
+  const std::string out = temp_path("huge-grid.h5");
+  const Run r = shell("timeout 120 " + exe + " bifurcation --model.type=reduced --analysis.to=0.3 "
+                      "--analysis.count=10000000 --analysis.transient_orbits=1 --analysis.samples=2 "
+                      "--shard 1000000/1000000 --force -o " + out);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.output, Contains("10 points of orbit.eccentricity, shard 1000000/1000000 (10 ok, 0 failed)"));
+  CHECK(fs::exists(out));
+}
+
 TEST_CASE("a failing grid point is recorded with its reason and the sweep goes on", "[sweeps][cli]") {
   // S hangs 10 km below M: with M's perigee at 110 km it starts below the 100 km floor.
   const std::string out = temp_path("reentry.h5");
