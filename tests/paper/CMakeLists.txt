@@ -9,3 +9,15 @@ add_test(NAME reproduce_paper_outputs
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction.py ${quick_out})
 set_tests_properties(reproduce_paper_quick PROPERTIES LABELS fast FIXTURES_SETUP paper_quick TIMEOUT 900)
 set_tests_properties(reproduce_paper_outputs PROPERTIES LABELS fast FIXTURES_REQUIRED paper_quick)
+
+# The full run, every case at the paper's length (92 s on 2 cores when results/REPRODUCTION.md
+# was last generated): the slow validation test (ctest --preset release-slow, scripts/test --slow).
+set(full_out ${CMAKE_CURRENT_BINARY_DIR}/paper-full)
+add_test(NAME reproduce_paper_full
+         COMMAND ${CMAKE_COMMAND} -E env TETHER_BIN=$<TARGET_FILE:tether> TETHER_PAPER_OUT=${full_out}
+                 ${PROJECT_SOURCE_DIR}/scripts/reproduce-paper
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME reproduce_paper_full_outputs
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction.py ${full_out})
+set_tests_properties(reproduce_paper_full PROPERTIES LABELS slow FIXTURES_SETUP paper_full TIMEOUT 3600)
+set_tests_properties(reproduce_paper_full_outputs PROPERTIES LABELS slow FIXTURES_REQUIRED paper_full)
