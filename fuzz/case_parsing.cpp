@@ -26,6 +26,8 @@
 
 namespace {
 
+// The case file each input is written to, one per process; removed after each input (libFuzzer
+// does not run atexit handlers when it stops), so that no run leaves it behind.
 const std::string& case_path() {
   static const std::string path = [] {
     const char* dir = std::getenv("TMPDIR");
@@ -33,6 +35,9 @@ const std::string& case_path() {
   }();
   return path;
 }
+struct RemovedAtEnd {
+  ~RemovedAtEnd() { std::remove(case_path().c_str()); }
+};
 
 std::vector<std::string> split_blanks(const std::string& line) {
   std::vector<std::string> words;
@@ -62,6 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else {
     words = {"tether", "simulate"};
   }
+  const RemovedAtEnd remove_case_file;
   {
     std::ofstream out(case_path(), std::ios::binary | std::ios::trunc);
     out << case_text;
