@@ -12,6 +12,7 @@ option(TETHER_WITH_HDF5 "Build tether::io, the HDF5 result files" ${PROJECT_IS_T
 option(TETHER_WITH_MPI "Build MPI support into the sweep driver" OFF)
 option(TETHER_BUILD_PYTHON "Build the Python module (python/; needs pybind11, skipped with a message if missing)"
        ${PROJECT_IS_TOP_LEVEL})
+option(TETHER_FUZZ "Build the libFuzzer harness (the fuzz preset, clang)" OFF)
 option(TETHER_INSTALL "Generate the install rules (cmake --install) and the tether CMake package" ${PROJECT_IS_TOP_LEVEL})
 if(TETHER_BUILD_PROGRAM)
   set(TETHER_WITH_HDF5 ON)
@@ -114,6 +115,11 @@ endif()
 
 if(TETHER_BUILD_PYTHON)
   add_subdirectory(python)  # after tests/: it registers the pytest suite with ctest
+endif()
+
+if(TETHER_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 if(TETHER_INSTALL)
