@@ -213,14 +213,14 @@ std::pair<long long, std::string> launched_processes() {
   }
   return {1, ""};
 }
-#endif
-
+#else
 // Started only under a launcher (mpirun, srun), so that a plain run never needs MPI.
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
     if (std::getenv(v)) return true;
   return false;
 }
+#endif
 
 class Mpi {
  public:
