@@ -3,7 +3,8 @@
 //
 // For each grid value p: sys = make_system(p); integrate from the seed state, discard the
 // first N_tr crossings of the section (by default the system's own, sys.section(x, t), perigee
-// passage for the tether models; or any section argument of poincare.hpp), then record obs(sys, x, t) at the next N crossings, located exactly
+// passage for the tether models; or any section argument of poincare.hpp), then record
+// obs(sys, x, t) at the next N crossings, located exactly
 // as in poincare.hpp.
 //
 // Seeds:
