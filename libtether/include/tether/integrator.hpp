@@ -328,12 +328,14 @@ class DenseIntegrator {
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
   // new integrator would, whatever the step-size memory of the run before.
-  void initialize(const State& x, double t) {
-    finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
-    stepper_ = detail::make_alternative<Steppers>(settings_);
-    std::visit([&](auto& st) { st.initialize(x, t, settings_.initial_step); }, stepper_);
-    previous_time_ = current_time_ = t;
-    steps_ = 0;
+  void initialize(const State& x, double t) { start(x, t, settings_.initial_step); }
+
+  // Continues from (x, t), a state changed between steps (renormalised tangent vectors): as
+  // initialize, but the first trial step is the one the controller last chose, so that a run
+  // restarted every block does not climb back up from settings.initial_step each time.
+  void restart(const State& x, double t) {
+    start(x, t, steps_ == 0 ? settings_.initial_step
+                            : std::visit([](const auto& st) { return st.current_time_step(); }, stepper_));
   }
 
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
@@ -384,6 +386,13 @@ class DenseIntegrator {
 
  private:
   using Steppers = DenseSteppers<S>;
+  void start(const State& x, double t, double first_step) {
+    finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
+    stepper_ = detail::make_alternative<Steppers>(settings_);
+    std::visit([&](auto& st) { st.initialize(x, t, first_step); }, stepper_);
+    previous_time_ = current_time_ = t;
+    steps_ = 0;
+  }
   WorkCounters stepper_work() const {
     return std::visit(
         [](const auto& st) {

@@ -148,7 +148,7 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
     for (long b = 0; b < blocks; ++b) {
       const double t_begin = t_start + static_cast<double>(b) * tau;
       const double t_end = t_start + static_cast<double>(b + 1) * tau;
-      integrator.initialize(y, t_begin);
+      integrator.restart(y, t_begin);
       while (integrator.current_time() < t_end) {
         integrator.step();
         if (options.progress) options.progress(integrator.current_time());

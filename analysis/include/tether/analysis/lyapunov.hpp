@@ -299,7 +299,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
     for (long b = 0; b < blocks; ++b) {
       const double t_begin = t_start + static_cast<double>(b) * tau;
       const double t_end = t_start + static_cast<double>(b + 1) * tau;
-      integrator.initialize(y, t_begin);
+      integrator.restart(y, t_begin);
       detail::advance_to(integrator, t_end, y, options.progress);
       const Eigen::HouseholderQR<Matrix> qr(tangent.tangent_part(y));
       Matrix q = qr.householderQ() * Matrix::Identity(n, k);
@@ -374,7 +374,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
     for (long b = 0; b < blocks; ++b) {
       const double t_begin = t_start + static_cast<double>(b) * tau;
       const double t_end = t_start + static_cast<double>(b + 1) * tau;
-      integrator.initialize(y, t_begin);
+      integrator.restart(y, t_begin);
       detail::advance_to(integrator, t_end, y, options.progress);
       separation = y.tail(n) - y.head(n);
       const double d = separation.norm();
