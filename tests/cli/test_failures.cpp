@@ -163,23 +163,24 @@ TEST_CASE("a file that appears under the output name during the run is not repla
 }
 
 TEST_CASE("a long simulate, poincare or lyapunov run reports its progress in simulated time", "[cli]") {
-  // TETHER_PROGRESS_SECONDS=0.3 shortens the initial 10 s of silence; each run takes seconds.
+  // TETHER_PROGRESS_SECONDS=0.02 shortens the initial 10 s of silence; each run of the
+  // reduced model takes about 0.1 s in the release build (some seconds under the sanitizers).
   struct Run {
     std::string arguments, prefix, end;
   };
   const std::string dir = fresh_directory("progress");
-  for (const Run& run : {Run{"simulate --output.duration=2e5 --output.interval=100", "tether simulate: ", "200000"},
-                         Run{"poincare --analysis.transient_orbits=0 --analysis.samples=30", "tether poincare: ",
-                             "164764"},  // 30 orbits of 5492.1 s
-                         Run{"lyapunov --analysis.exponents=1 --analysis.transient_orbits=0 "
-                             "--analysis.lyapunov_time=1e4",
-                             "tether lyapunov (spectrum): ", "10000"}}) {
-    const std::string command = " " + run.arguments + " -o " + dir + "/p.h5 --force";
-    const auto r = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + command);
+  for (const Run& run :
+       {Run{"simulate --output.duration=4e6 --output.interval=1000", "tether simulate: ", "4e+06"},
+        Run{"poincare --analysis.transient_orbits=0 --analysis.samples=1000", "tether poincare: ",
+            "5.49212e+06"},  // 1000 orbits of 5492.1 s
+        Run{"lyapunov --analysis.exponents=1 --analysis.transient_orbits=0 --analysis.lyapunov_time=2e5",
+            "tether lyapunov (spectrum): ", "200000"}}) {
+    const std::string command = " " + run.arguments + " --model.type=reduced -o " + dir + "/p.h5 --force";
+    const auto r = run_shell("TETHER_PROGRESS_SECONDS=0.02 " + exe + command);
     INFO(command << " -> " << r.output);
     REQUIRE(r.status == 0);
     CHECK_THAT(r.output, Contains(run.prefix + "t = ") && Contains(" of " + run.end + " s (") && Contains("ETA"));
-    const auto quiet = run_shell("TETHER_PROGRESS_SECONDS=0.3 " + exe + command + " -q");
+    const auto quiet = run_shell("TETHER_PROGRESS_SECONDS=0.02 " + exe + command + " -q");
     CHECK(quiet.output.find("t = ") == std::string::npos);
   }
 }
