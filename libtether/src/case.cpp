@@ -14,20 +14,6 @@ namespace tether {
 
 namespace {
 
-// The shortest decimal form that reads back to the same double.
-std::string format_number(double v) {
-  char buf[64];
-  if (v == std::floor(v) && std::abs(v) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-    return buf;
-  }
-  for (int precision = 1; precision < 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) return buf;
-  }
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // A count (of samples, steps, blocks) in a message: exact while it is small, else 3 digits.
 std::string count_text(double n) {
@@ -208,8 +194,10 @@ std::vector<KeySpec> build_keys() {
               &C::analysis, &C::Analysis::continuation_block, 0, 1e7),
       boolean("analysis", "lyapunov", "also the largest Lyapunov exponent at each grid point", &C::analysis,
               &C::Analysis::lyapunov),
-      real("analysis", "lyapunov_time", "s", "Lyapunov integration time; 0 means 200 orbits", &C::analysis,
-           &C::Analysis::lyapunov_time, 0, inf),
+      real("analysis", "lyapunov_time", "s", "Lyapunov integration time; 0 means analysis.lyapunov_orbits orbits",
+           &C::analysis, &C::Analysis::lyapunov_time, 0, inf),
+      integer("analysis", "lyapunov_orbits", "Lyapunov integration time in orbits, used when lyapunov_time = 0",
+              &C::analysis, &C::Analysis::lyapunov_orbits, 1, 1e7),
       real("analysis", "renormalisation_interval", "s", "time between QR steps; 0 means 1/20 orbit", &C::analysis,
            &C::Analysis::renormalisation_interval, 0, inf),
       integer("analysis", "exponents", "number of Lyapunov exponents (largest first); 0 means the full spectrum",
@@ -248,6 +236,28 @@ double period_of_orbit(const Case& c) {
 }
 
 }  // namespace
+
+std::string format_number(double v) {
+  char buf[64];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  for (int precision = 1; precision < 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+double lyapunov_duration(const Case& c, double period) {
+  return c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : c.analysis.lyapunov_orbits * period;
+}
+
+double renormalisation_interval(const Case& c, double period) {
+  return c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+}
 
 bool parse_real(const std::string& text, double& out) {
   const char* begin = text.c_str();
@@ -365,11 +375,9 @@ void validate(const Case& c) {
                     " is not allowed: output.duration = " + format_number(c.output.duration) + " needs at least " +
                     count_text(std::ceil(c.output.duration / c.integrator.max_step)) +
                     " steps, expected at most integrator.max_steps = " + std::to_string(c.integrator.max_steps));
-  // Lyapunov runs: 0 means 200 orbits and 1/20 orbit (commands/lyapunov, sweep/driver).
-  if (c.analysis.lyapunov_time > 0.0 || c.analysis.renormalisation_interval > 0.0) {
+  {
     const double period = period_of_orbit(c);
-    const double total = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * period;
-    const double tau = c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+    const double total = lyapunov_duration(c, period), tau = renormalisation_interval(c, period);
     if (!(total / tau <= max_lyapunov_blocks))
       throw CaseError("analysis.renormalisation_interval = " + format_number(tau) +
                       " s is not allowed: analysis.lyapunov_time = " + format_number(total) + " s makes " +

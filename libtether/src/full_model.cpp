@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "tether/case.hpp"
 #include "tether/constants.hpp"
 #include "tether/environment/gravity.hpp"
 #include "tether/environment/solar.hpp"
@@ -62,7 +63,7 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
   for (const auto& [name, v] : {std::pair{"spin_axis", env.spin_axis}, std::pair{"sun_direction", env.sun_direction}})
     if (!(std::abs(v.norm() - 1.0) < 1e-12))
       throw std::invalid_argument(std::string("FullModel: Environment::") + name + " must be a unit vector, its norm is " +
-                                  std::to_string(v.norm()));
+                                  format_number(v.norm()));
   const int n = p.beads, N = n + 2;
   const double le = p.length / n;
   mass_.assign(N, p.linear_density * le);

@@ -153,6 +153,9 @@ def test_to_xarray_has_the_hdf5_names_and_units():
     assert ens["ensemble/exponents"].shape == (3, 5) and ens.units["ensemble/mean"] == "1/s"
     np.testing.assert_array_equal(ens["ensemble/exponents"][0], ly.exponents)  # start 0 is the plain run
     assert "mean" in ens.to_xarray("/lyapunov/ensemble")
+    orbits = tether.lyapunov(model_type="reduced", orbit_eccentricity=0.1, analysis_transient_orbits=0,
+                             analysis_lyapunov_orbits=2, analysis_exponents=1).to_xarray().attrs
+    assert orbits["total_time"] == 2 * orbits["orbital_period"]  # lyapunov_time = 0: that many orbits
 
 
 def test_save_refuses_an_existing_file(tmp_path):

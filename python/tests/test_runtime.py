@@ -52,6 +52,8 @@ print("next run:", list(tether.equilibria(model_type="reduced").name))
 @pytest.mark.parametrize("call", [
     f"tether.bifurcation(case_path('fig14_bifurcation.ini'), threads=2, **{LONG_SWEEP!r})",
     "tether.simulate(output_duration=1e7, output_interval=10.0)",
+    "tether.poincare(analysis_samples=1000000)",
+    "tether.lyapunov(analysis_lyapunov_time=1e9, analysis_renormalisation_interval=1e3)",
 ])
 def test_ctrl_c_interrupts_a_long_run(call):
     env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(tether.__file__)))

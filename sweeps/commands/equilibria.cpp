@@ -346,7 +346,7 @@ int equilibria(int argc, const char* const* argv) {
       validate(c);
     }
     if (c.orbit.eccentricity != 0.0)
-      throw CaseError("orbit.eccentricity = " + std::to_string(c.orbit.eccentricity) +
+      throw CaseError("orbit.eccentricity = " + format_number(c.orbit.eccentricity) +
                       ": equilibria exist on a circular orbit only (allowed: 0)");
     std::string note;
     std::vector<Row> found = full ? full_rows(c, seeds, note) : reduced_rows(c, seeds, note);

@@ -14,6 +14,7 @@
 
 #include <omp.h>
 
+#include "../sweep/interrupt.hpp"
 #include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/lyapunov.hpp"
@@ -124,11 +125,10 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
     throw CaseError("analysis.exponents = " + std::to_string(c.analysis.exponents) + " is outside [0, " +
                     std::to_string(n) + "] (the " + model_name + " model has " + std::to_string(n) + " states)");
   }
-  const double total = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * T;
-  const double tau = c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : T / 20.0;
+  const double total = lyapunov_duration(c, T), tau = renormalisation_interval(c, T);
   if (total < tau) {
-    throw CaseError("analysis.lyapunov_time = " + std::to_string(total) + " is outside [renormalisation_interval = " +
-                    std::to_string(tau) + ", inf)");
+    throw CaseError("analysis.lyapunov_time = " + format_number(total) + " is outside [renormalisation_interval = " +
+                    format_number(tau) + ", inf)");
   }
   const double transient = c.analysis.transient_orbits * T;
   const long blocks = static_cast<long>(std::floor(total / tau));
@@ -152,7 +152,10 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   // The two methods run one after the other, each over [0, transient + total]: one progress
   // line each.
   std::optional<sweep::TimeProgress> progress;
-  const auto report = [&progress](double t) { progress->update(t); };
+  const auto report = [&progress](double t) {
+    progress->update(t);
+    sweep::throw_if_stopped();  // only under a StopOnSignal (Python)
+  };
   progress.emplace(0.0, transient + total, cl.quiet, "tether lyapunov (spectrum): ");
   so.progress = report;
   const analysis::LyapunovResult spectrum = analysis::lyapunov_spectrum(model, x0, 0.0, settings, so);
@@ -164,14 +167,19 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   std::vector<analysis::LyapunovResult> runs(starts.size());
   runs[0] = spectrum;
   if (count > 1) {
+    // A stop unwinds each start within a step; the exception never leaves its thread.
     analysis::LyapunovOptions quiet_options = so;
-    quiet_options.progress = {};
+    quiet_options.progress = [](double) { sweep::throw_if_stopped(); };
     sweep::Progress done(static_cast<std::size_t>(count - 1), 0, cl.quiet, "tether lyapunov (ensemble): ");
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int m = 1; m < count; ++m) {
       const Model copy = model;
       const auto u = static_cast<std::size_t>(m);
-      runs[u] = analysis::lyapunov_spectrum(copy, states[u], 0.0, settings, quiet_options);
+      try {
+        runs[u] = analysis::lyapunov_spectrum(copy, states[u], 0.0, settings, quiet_options);
+      } catch (const sweep::Interrupted&) {
+        continue;
+      }
 #pragma omp critical(tether_lyapunov_progress)
       {
         done.point_done(runs[u].status == analysis::Status::ok);
@@ -179,6 +187,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
       }
     }
     done.finish();
+    sweep::throw_if_stopped();
   }
   const analysis::EnsembleSummary summary = analysis::summarise_ensemble(runs);
 
@@ -266,11 +275,12 @@ int lyapunov(int argc, const char* const* argv) {
   if (cl.help) {
     std::cout << "tether lyapunov [CASE.ini] [--section.key=value ...] [-o FILE.h5] [--force] [--threads T]\n"
                  "  Lyapunov exponents of the trajectory from initial.*, after analysis.transient_orbits orbits,\n"
-                 "  averaged over analysis.lyapunov_time (0: 200 orbits) with renormalisation every\n"
-                 "  analysis.renormalisation_interval (0: 1/20 orbit). analysis.exponents sets how many (0: all;\n"
-                 "  the full model has 132 states, so ask for a few). Writes /lyapunov/{exponents, errors,\n"
-                 "  exponents_per_orbit, errors_per_orbit, history_time, history, history_per_orbit} and the same\n"
-                 "  under /lyapunov/two_trajectory for the largest exponent by two-trajectory renormalisation.\n"
+                 "  averaged over analysis.lyapunov_time (0: analysis.lyapunov_orbits orbits, default 200) with\n"
+                 "  renormalisation every analysis.renormalisation_interval (0: 1/20 orbit). analysis.exponents\n"
+                 "  sets how many (0: all; the full model has 132 states, so ask for a few). Writes\n"
+                 "  /lyapunov/{exponents, errors, exponents_per_orbit, errors_per_orbit, history_time, history,\n"
+                 "  history_per_orbit} and the same under /lyapunov/two_trajectory for the largest exponent by\n"
+                 "  two-trajectory renormalisation.\n"
                  "  analysis.ensemble = M > 1 adds M - 1 starts uniform in a disk of radius analysis.ensemble_radius\n"
                  "  in (initial.pitch, initial.pitch_rate / mean motion) and writes /lyapunov/ensemble/{start,\n"
                  "  initial_pitch, initial_pitch_rate, exponents, errors, status, message, mean, standard_error,\n"

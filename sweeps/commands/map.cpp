@@ -30,10 +30,11 @@ int map(int argc, const char* const* argv, const sweep::PointCallback& on_point)
            "           [-o FILE.h5] [--force] [--quiet] [--resume] [--shard K/N] [--threads T]\n"
            "  Chaos-indicator map: for each of the N x M points (both keys set in the case) integrates the\n"
            "  case from initial.pitch and initial.pitch_rate, discards analysis.transient_orbits orbits,\n"
-           "  then runs the tangent flow for analysis.lyapunov_time (0: 200 orbits), renormalised every\n"
-           "  analysis.renormalisation_interval (0: 1/20 orbit), and records MEGNO <Y>, SALI, the\n"
-           "  finite-time largest Lyapunov exponent, whether the tether tumbled (|pitch| passed pi), max\n"
-           "  |pitch| and the fraction of time a segment was slack.\n"
+           "  then runs the tangent flow for analysis.lyapunov_time (0: analysis.lyapunov_orbits orbits,\n"
+           "  default 200), renormalised every analysis.renormalisation_interval (0: 1/20 orbit), and\n"
+           "  records MEGNO <Y>, SALI, the finite-time largest Lyapunov exponent, whether the tether\n"
+           "  tumbled (|pitch| passed pi), max |pitch| and the fraction of time a segment was slack.\n"
+           "  analysis.seeding must be fixed: a point's indicators never depend on its neighbours.\n"
            "  Writes /map/{<x key>, <y key>, megno, sali, lyapunov, tumbled, max_pitch, slack_fraction,\n"
            "  status, message, ...} over (y, x). Threads, MPI ranks, --shard K/N (default file\n"
            "  map-K-of-N.h5; join with tether merge), checkpoints and --resume as tether bifurcation.\n\n";
@@ -47,6 +48,9 @@ int map(int argc, const char* const* argv, const sweep::PointCallback& on_point)
   const sweep::Grid x = sweep::parse_map_axis("--map.x", cli::extra_value(cl, "map.x", ""), cl.config);
   const sweep::Grid y = sweep::parse_map_axis("--map.y", cli::extra_value(cl, "map.y", ""), cl.config);
   require_dense_stepper<analysis::TangentSystem>(cl.config, "map");
+  if (cl.config.analysis.seeding != "fixed")  // a point's indicators must not depend on its neighbours'
+    throw CaseError("analysis.seeding = " + cl.config.analysis.seeding +
+                    " is not allowed for tether map: expected fixed (every point starts from initial.*)");
   const sweep::MapTask task(cl.config, x, y);
   return run_sweep_command(cl, argc, argv, task, on_point);
 }

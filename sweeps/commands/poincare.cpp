@@ -6,6 +6,7 @@
 #include <iostream>
 #include <vector>
 
+#include "../sweep/interrupt.hpp"
 #include "../sweep/progress.hpp"
 #include "commands.hpp"
 #include "tether/analysis/poincare.hpp"
@@ -39,7 +40,10 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   // Progress against the expected end, one orbit per passage (t_max is only a safety net).
   sweep::TimeProgress progress(0.0, T * (c.analysis.transient_orbits + c.analysis.samples), cl.quiet,
                                "tether poincare: ");
-  options.progress = [&progress](double t) { progress.update(t); };
+  options.progress = [&progress](double t) {
+    progress.update(t);
+    sweep::throw_if_stopped();  // only under a StopOnSignal (Python)
+  };
   const State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
   const analysis::PoincareResult r = analysis::poincare_section(model, x0, 0.0, integrator_settings(c), options);
   progress.finish();

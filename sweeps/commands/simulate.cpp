@@ -127,7 +127,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
     status = 1;
   }
   progress.finish();
-  if (sweep::stop_requested()) throw sweep::Interrupted("interrupted by a signal");  // nothing is committed
+  sweep::throw_if_stopped();  // nothing is committed
   for (SeriesWriter* s : {&time, &pitch, &pitch_rate, &out_of_plane, &lateral, &longitudinal, &anomaly}) s->flush();
   if (state) state->flush();
   if (extras) extras->flush();

@@ -1,6 +1,7 @@
 #include "interrupt.hpp"
 
 #include <atomic>
+#include <string>
 
 namespace tether::sweep {
 
@@ -31,5 +32,9 @@ StopOnSignal::~StopOnSignal() {
 bool stop_requested() { return stop.load(std::memory_order_relaxed) != 0; }
 int stop_signal() { return stop.load(std::memory_order_relaxed); }
 void request_stop(int sig) { stop.store(sig, std::memory_order_relaxed); }
+
+void throw_if_stopped() {
+  if (stop_requested()) throw Interrupted("interrupted by signal " + std::to_string(stop_signal()));
+}
 
 }  // namespace tether::sweep

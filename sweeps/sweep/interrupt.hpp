@@ -36,4 +36,8 @@ class Interrupted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Throws Interrupted if a stop was requested: a single run's progress callback calls it after
+// each step, so that the analysis unwinds within a step (never inside an OpenMP region).
+void throw_if_stopped();
+
 }  // namespace tether::sweep

@@ -96,9 +96,8 @@ std::optional<MapRecord> compute_point(const Case& c, MapRecord r) {
     Excursion<Model> excursion{&model};
     analysis::ChaosOptions options;
     options.transient_time = static_cast<double>(c.analysis.transient_orbits) * period;
-    options.total_time = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * period;
-    options.renormalisation_interval =
-        c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+    options.total_time = lyapunov_duration(c, period);
+    options.renormalisation_interval = renormalisation_interval(c, period);
     options.history_stride = std::numeric_limits<long>::max();  // only the final values are kept
     options.observer = [&excursion](double t, const State& x) { excursion(t, x); };
     const analysis::ChaosResult result = analysis::chaos_indicators(sys, x0, 0.0, integrator_settings(c), options);

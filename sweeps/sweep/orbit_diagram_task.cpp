@@ -111,9 +111,8 @@ std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std
     if (p.status == analysis::Status::ok) r.final_state.assign(p.final_state.data(), p.final_state.data() + p.final_state.size());
     if (p.status == analysis::Status::ok && c.analysis.lyapunov) {
       analysis::TwoTrajectoryOptions lo;
-      lo.total_time = c.analysis.lyapunov_time > 0.0 ? c.analysis.lyapunov_time : 200.0 * period;
-      lo.renormalisation_interval =
-          c.analysis.renormalisation_interval > 0.0 ? c.analysis.renormalisation_interval : period / 20.0;
+      lo.total_time = lyapunov_duration(c, period);
+      lo.renormalisation_interval = renormalisation_interval(c, period);
       lo.history_stride = std::numeric_limits<long>::max();  // only the final value is kept
       const analysis::LyapunovResult l =
           analysis::largest_lyapunov_two_trajectory(sys, p.final_state, p.final_time, settings, lo);

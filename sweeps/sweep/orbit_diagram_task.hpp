@@ -13,8 +13,8 @@
 //           analysis.transient_orbits passages discarded, analysis.samples recorded, and
 //           a time limit of 1.5 (N_tr + N + 2) orbital periods.
 //   λ1      with analysis.lyapunov = true, the two-trajectory largest exponent from the
-//           final state, over analysis.lyapunov_time (0: 200 orbits), renormalised every
-//           analysis.renormalisation_interval (0: 1/20 orbit).
+//           final state, over analysis.lyapunov_time (0: analysis.lyapunov_orbits orbits,
+//           default 200), renormalised every analysis.renormalisation_interval (0: 1/20 orbit).
 // Failures (IntegrationError, re-entry, too few passages) are recorded in the point's
 // status and message; the sweep goes on. The record is PointRecord (checkpoint.hpp), the
 // file's group /bifurcation (bifurcation_file.hpp).

@@ -106,6 +106,18 @@ TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bo
   Case default_interval;  // 1/20 orbit: 200 orbits' worth of blocks is fine, 1e10 s is not
   default_interval.analysis.lyapunov_time = 1e10;
   CHECK_THROWS_WITH(validate(default_interval), Catch::Contains("renormalisation blocks, expected at most 10000000"));
+  Case orbits;  // the time in orbits, at 20 blocks an orbit: 5e5 orbits make 1e7 blocks
+  orbits.analysis.lyapunov_orbits = 499999;
+  CHECK_NOTHROW(validate(orbits));
+  orbits.analysis.lyapunov_orbits = 500001;
+  CHECK_THROWS_WITH(validate(orbits), Catch::Contains("renormalisation blocks, expected at most 10000000"));
+  const double period = 5480.0;
+  CHECK(lyapunov_duration(orbits, period) == 500001 * period);
+  CHECK(renormalisation_interval(orbits, period) == period / 20);
+  orbits.analysis.lyapunov_time = 1e5;  // a time in seconds wins
+  orbits.analysis.renormalisation_interval = 50;
+  CHECK(lyapunov_duration(orbits, period) == 1e5);
+  CHECK(renormalisation_interval(orbits, period) == 50);
   Case own_grid;
   own_grid.analysis.parameter = "analysis.from";
   CHECK_THROWS_WITH(validate(own_grid), Catch::Contains("analysis.parameter = analysis.from is not allowed"));

@@ -169,6 +169,8 @@ TEST_CASE("bad map axes are refused with exit 2, naming the key, value and range
       {" --map.x=orbit.eccentricity:0:0.3" + y, "--map.x = orbit.eccentricity:0:0.3 is not allowed: expected KEY:FROM:TO:N"},
       {" --map.x=initial.pitch:0:0.3:2" + y, "--map.x and --map.y are both initial.pitch"},
       {" --map.x=orbit.eccentricity:0:0.3:2", "--map.y=KEY:FROM:TO:N is required"},
+      {" --map.x=orbit.eccentricity:0:0.3:2" + y + " --analysis.seeding=continuation",
+       "analysis.seeding = continuation is not allowed for tether map: expected fixed"},
   };
   for (const auto& c : cases) {
     fs::remove(out);

@@ -92,7 +92,8 @@ struct Case {
     std::string values;             // explicit grid, comma-separated; empty = from/to/count
     int continuation_block = 0;     // points per continuation chain; 0 = the whole grid
     bool lyapunov = false;          // also the largest Lyapunov exponent per grid point
-    double lyapunov_time = 0.0;     // [s]; 0 = 200 orbits
+    double lyapunov_time = 0.0;     // [s]; 0 = lyapunov_orbits orbits
+    int lyapunov_orbits = 200;      // Lyapunov time in orbits, when lyapunov_time = 0
     double renormalisation_interval = 0.0;  // [s]; 0 = 1/20 orbit
     int exponents = 0;              // Lyapunov exponents computed; 0 = the full spectrum
     int ensemble = 1;               // Lyapunov starts (analysis/lyapunov_ensemble.hpp); 1 = the case's start only
@@ -135,9 +136,19 @@ bool parse_real(const std::string& text, double& out);
 // at most 2^53 in magnitude.
 bool parse_integer(const std::string& text, long long& out);
 
+// A number for a message: the shortest decimal form that reads back to the same double
+// ("1e-300", "0.5", "200000"; never std::to_string's "0.000000").
+std::string format_number(double v);
+
 // Bounds of the cross-key checks (validate), stated in their messages.
 inline constexpr double max_output_samples = 1e8;   // output.duration / output.interval + 1
 inline constexpr double max_lyapunov_blocks = 1e7;  // Lyapunov time / renormalisation interval
+
+// The tangent flow's durations for an orbit of period T [s]: analysis.lyapunov_time, or
+// analysis.lyapunov_orbits * T when it is 0 (a map over e then gives every point the same
+// number of its own orbits); analysis.renormalisation_interval, or T / 20 when it is 0.
+double lyapunov_duration(const Case& c, double period);
+double renormalisation_interval(const Case& c, double period);
 
 // Sets section.key from its text form, checking type and range; throws CaseError.
 void set_case_value(Case& c, const std::string& full_name, const std::string& value);
