@@ -115,14 +115,7 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
                              const ChaosOptions& options = {}) {
   ChaosResult result;
   const Eigen::Index n = sys.dimension();
-  const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
-  if (std::string m = detail::size_mismatch("initial state", x0.size(), n); !m.empty())
-    return invalid(std::move(m));
-  if (std::string m = detail::check_timing(options.transient_time, options.total_time,
-                                           options.renormalisation_interval, options.history_stride);
-      !m.empty()) {
-    return invalid(std::move(m));
-  }
+  if (std::string m = detail::check_run(x0, n, options); !m.empty()) return detail::rejected(result, std::move(m));
   const double tau = options.renormalisation_interval;
   const long blocks = detail::block_count(options.total_time, tau);
 

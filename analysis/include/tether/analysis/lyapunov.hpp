@@ -198,16 +198,20 @@ class BlockRecorder {
   std::vector<Eigen::VectorXd> history_;
 };
 
-// Common validation of the timing options; returns an empty string when they are valid.
-inline std::string check_timing(double transient_time, double total_time, double interval, long stride) {
+// The checks every renormalised run makes first: the initial state's size and the timing
+// options (Lyapunov, two-trajectory and chaos-indicator options alike). Empty when valid.
+template <class Options>
+std::string check_run(const State& x0, Eigen::Index n, const Options& o) {
+  if (std::string m = size_mismatch("initial state", x0.size(), n); !m.empty()) return m;
+  const double interval = o.renormalisation_interval;
   if (!(interval > 0.0) || !std::isfinite(interval)) return describe("renormalisation_interval", interval, "(0, inf)");
-  if (!(total_time >= interval) || !std::isfinite(total_time)) {
-    return describe("total_time", total_time, "[renormalisation_interval, inf)");
+  if (!(o.total_time >= interval) || !std::isfinite(o.total_time)) {
+    return describe("total_time", o.total_time, "[renormalisation_interval, inf)");
   }
-  if (!(transient_time >= 0.0) || !std::isfinite(transient_time)) {
-    return describe("transient_time", transient_time, "[0, inf)");
+  if (!(o.transient_time >= 0.0) || !std::isfinite(o.transient_time)) {
+    return describe("transient_time", o.transient_time, "[0, inf)");
   }
-  if (stride < 1) return describe("history_stride", stride, "[1, inf)");
+  if (o.history_stride < 1) return describe("history_stride", o.history_stride, "[1, inf)");
   return {};
 }
 
@@ -261,6 +265,35 @@ bool run_transient(const S& sys, State& x, double& t, double duration, const Int
   }
 }
 
+// The renormalised run of the spectrum and of the two-trajectory method: `blocks` blocks of
+// length tau from (y, t). After each block renormalise(y, t_end, log_growth) rescales y in
+// place and gives the block's log growths to the recorder, or sets result's status and
+// returns false to stop. Leaves the work, the final state (y's first n entries) and time in
+// result; an IntegrationError ends the run as integration_failed.
+template <System S, class Result, class Renormalise>
+void run_blocks(DenseIntegrator<S>& integrator, State& y, double t, long blocks, double tau, Eigen::Index n,
+                Eigen::Index k, BlockRecorder& recorder, const ProgressCallback& progress, Result& result,
+                Renormalise&& renormalise) {
+  const double t_start = t;
+  Eigen::VectorXd log_growth(k);
+  try {
+    for (long b = 0; b < blocks; ++b) {
+      const double t_begin = t_start + static_cast<double>(b) * tau;
+      const double t_end = t_start + static_cast<double>(b + 1) * tau;
+      integrator.restart(y, t_begin);
+      advance_to(integrator, t_end, y, progress);
+      if (!renormalise(y, t_end, log_growth)) break;
+      recorder.add(log_growth);
+      t = t_end;
+    }
+  } catch (const IntegrationError& e) {
+    mark_integration_failed(result, e.what());
+  }
+  result.work += integrator.counters();
+  result.final_state = y.head(n);
+  result.final_time = t;
+}
+
 }  // namespace detail
 
 // The k largest Lyapunov exponents from (x0, t0) by the variational equations with QR
@@ -271,15 +304,9 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
   LyapunovResult result;
   const Eigen::Index n = sys.dimension();
   const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
-  if (std::string m = detail::size_mismatch("initial state", x0.size(), n); !m.empty())
-    return invalid(std::move(m));
+  if (std::string m = detail::check_run(x0, n, options); !m.empty()) return invalid(std::move(m));
   if (options.count < 0 || options.count > n) {
     return invalid(detail::describe("count", options.count, ("[0, " + std::to_string(n) + "]").c_str()));
-  }
-  if (std::string m = detail::check_timing(options.transient_time, options.total_time,
-                                           options.renormalisation_interval, options.history_stride);
-      !m.empty()) {
-    return invalid(std::move(m));
   }
   const Eigen::Index k = options.count == 0 ? n : options.count;
   const double tau = options.renormalisation_interval;
@@ -293,39 +320,25 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
   DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
   State y = tangent.pack(x, detail::generic_orthonormal(n, k));
   detail::BlockRecorder recorder(blocks, k, tau, options.history_stride);
-  const double t_start = t;
-  Eigen::VectorXd log_growth(k);
-  try {
-    for (long b = 0; b < blocks; ++b) {
-      const double t_begin = t_start + static_cast<double>(b) * tau;
-      const double t_end = t_start + static_cast<double>(b + 1) * tau;
-      integrator.restart(y, t_begin);
-      detail::advance_to(integrator, t_end, y, options.progress);
-      const Eigen::HouseholderQR<Matrix> qr(tangent.tangent_part(y));
-      Matrix q = qr.householderQ() * Matrix::Identity(n, k);
-      for (Eigen::Index j = 0; j < k; ++j) {
-        const double r = qr.matrixQR()(j, j);
-        if (!(std::abs(r) > 0.0) || !std::isfinite(r)) {
-          result.status = Status::not_converged;
-          result.message = "tangent vectors became degenerate at t = " + detail::number(t_end) + " (R(" +
-                           std::to_string(j) + "," + std::to_string(j) + ") = " + detail::number(r) +
-                           "); shorten renormalisation_interval";
-          break;
-        }
-        if (r < 0.0) q.col(j) = -q.col(j);  // sign fix: diag R > 0, so Q varies continuously
-        log_growth[j] = std::log(std::abs(r));
-      }
-      if (result.status != Status::ok) break;
-      y.tail(n * k) = Eigen::Map<const State>(q.data(), n * k);
-      recorder.add(log_growth);
-      t = t_end;
-    }
-  } catch (const IntegrationError& e) {
-    detail::mark_integration_failed(result, e.what());
-  }
-  result.work += integrator.counters();
-  result.final_state = y.head(n);
-  result.final_time = t;
+  detail::run_blocks(integrator, y, t, blocks, tau, n, k, recorder, options.progress, result,
+                     [&](State& y_end, double t_end, Eigen::VectorXd& log_growth) {
+                       const Eigen::HouseholderQR<Matrix> qr(tangent.tangent_part(y_end));
+                       Matrix q = qr.householderQ() * Matrix::Identity(n, k);
+                       for (Eigen::Index j = 0; j < k; ++j) {
+                         const double r = qr.matrixQR()(j, j);
+                         if (!(std::abs(r) > 0.0) || !std::isfinite(r)) {
+                           result.status = Status::not_converged;
+                           result.message = "tangent vectors became degenerate at t = " + detail::number(t_end) +
+                                            " (R(" + std::to_string(j) + "," + std::to_string(j) +
+                                            ") = " + detail::number(r) + "); shorten renormalisation_interval";
+                           return false;
+                         }
+                         if (r < 0.0) q.col(j) = -q.col(j);  // sign fix: diag R > 0, so Q varies continuously
+                         log_growth[j] = std::log(std::abs(r));
+                       }
+                       y_end.tail(n * k) = Eigen::Map<const State>(q.data(), n * k);
+                       return true;
+                     });
   recorder.finish(result, options.tolerance);
   return result;
 }
@@ -338,13 +351,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
   LyapunovResult result;
   const Eigen::Index n = sys.dimension();
   const auto invalid = [&](std::string message) { return detail::rejected(result, std::move(message)); };
-  if (std::string m = detail::size_mismatch("initial state", x0.size(), n); !m.empty())
-    return invalid(std::move(m));
-  if (std::string m = detail::check_timing(options.transient_time, options.total_time,
-                                           options.renormalisation_interval, options.history_stride);
-      !m.empty()) {
-    return invalid(std::move(m));
-  }
+  if (std::string m = detail::check_run(x0, n, options); !m.empty()) return invalid(std::move(m));
   if (options.absolute_separation < 0.0 || !std::isfinite(options.absolute_separation)) {
     return invalid(detail::describe("absolute_separation", options.absolute_separation, "[0, inf)"));
   }
@@ -367,34 +374,21 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
   y.head(n) = x;
   y.tail(n) = x + d0 * State(detail::generic_orthonormal(n, 1).col(0));
   detail::BlockRecorder recorder(blocks, 1, tau, options.history_stride);
-  const double t_start = t;
-  Eigen::VectorXd log_growth(1);
   State separation(n);
-  try {
-    for (long b = 0; b < blocks; ++b) {
-      const double t_begin = t_start + static_cast<double>(b) * tau;
-      const double t_end = t_start + static_cast<double>(b + 1) * tau;
-      integrator.restart(y, t_begin);
-      detail::advance_to(integrator, t_end, y, options.progress);
-      separation = y.tail(n) - y.head(n);
-      const double d = separation.norm();
-      if (!(d > 0.0) || !std::isfinite(d)) {
-        result.status = Status::not_converged;
-        result.message = "trajectory separation became " + detail::number(d) + " at t = " + detail::number(t_end) +
-                         "; change the separation or renormalisation_interval";
-        break;
-      }
-      log_growth[0] = std::log(d / d0);
-      y.tail(n) = y.head(n) + (d0 / d) * separation;
-      recorder.add(log_growth);
-      t = t_end;
-    }
-  } catch (const IntegrationError& e) {
-    detail::mark_integration_failed(result, e.what());
-  }
-  result.work += integrator.counters();
-  result.final_state = y.head(n);
-  result.final_time = t;
+  detail::run_blocks(integrator, y, t, blocks, tau, n, 1, recorder, options.progress, result,
+                     [&](State& y_end, double t_end, Eigen::VectorXd& log_growth) {
+                       separation = y_end.tail(n) - y_end.head(n);
+                       const double d = separation.norm();
+                       if (!(d > 0.0) || !std::isfinite(d)) {
+                         result.status = Status::not_converged;
+                         result.message = "trajectory separation became " + detail::number(d) + " at t = " +
+                                          detail::number(t_end) + "; change the separation or renormalisation_interval";
+                         return false;
+                       }
+                       log_growth[0] = std::log(d / d0);
+                       y_end.tail(n) = y_end.head(n) + (d0 / d) * separation;
+                       return true;
+                     });
   recorder.finish(result, options.tolerance);
   return result;
 }
