@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -57,10 +58,16 @@ struct IntegratorSettings {
 class IntegrationError : public std::runtime_error {
  public:
   IntegrationError(double t, const std::string& cause)
-      : std::runtime_error("integration stopped at t = " + std::to_string(t) + " s: " + cause), time_(t) {}
+      : std::runtime_error("integration stopped at t = " + time_text(t) + " s: " + cause), time_(t) {}
   double time() const { return time_; }
 
  private:
+  // Ten significant digits ("12243.79105", "3.2e-05"): std::to_string would print "0.000032".
+  static std::string time_text(double t) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", t);
+    return text;
+  }
   double time_;
 };
 
