@@ -23,8 +23,47 @@ def onsets(path, key):
     chaotic = (m.megno.values > 4) | (m.tumbled.values == 1)
     first = [float(e[np.argmax(r)]) if r.any() else float("nan") for r in chaotic]
     summary = dict(points=chaotic.size, chaotic=int(chaotic.sum()), tumbled=int(m.tumbled.values.sum()),
-                   failed=int((m.status.values != 0).sum()), spacing=float(e[1] - e[0]))
+                   failed=int((m.status.values != 0).sum()), spacing=float(e[1] - e[0]),
+                   slack=float(np.median(m.slack_fraction.values[chaotic])) if chaotic.any() else 0.0)
     return rows, np.array(first), summary
+
+
+def full_model(atlas, pitch, first):
+    """The full model's (e, θ0) map beside the reduced model's rows at the same θ0."""
+    rows, first_f, s = onsets(os.path.join(atlas, "atlas_full_e_pitch.h5"), "initial.pitch")
+    lines = ["", f"The full model (sweeps/cases/atlas_full.ini: n = 5 beads, 10 orbits per point after 1, "
+             f"rtol 1e-6) over (e, θ0), {s['points']} points (e step {s['spacing']:.2f}): {s['chaotic']} chaotic, "
+             f"{s['tumbled']} tumbled, {s['failed']} failed; a chaotic point's tether is slack for a median "
+             f"{100 * s['slack']:.0f}% of the time.", "",
+             "| θ0 [rad] | onset, full model | onset, reduced model at that θ0 |", "|---|---|---|"]
+    m = xarray.open_dataset(os.path.join(atlas, "atlas_full_e_pitch.h5"), group="map")
+    slack_at_e0 = m.slack_fraction.values[:, 0]
+    later, earlier = [], []  # (θ0, full onset, reduced onset, slack at e = 0) of rows a step or more apart
+    for j, theta in enumerate(rows):
+        i = int(np.argmin(np.abs(pitch - theta)))
+        text = [f"{v:.4f}" if np.isfinite(v) else "none" for v in (first_f[j], first[i])]
+        lines.append(f"| {theta:.4f} | {text[0]} | {text[1]} |")
+        if np.isfinite(first_f[j]) and np.isfinite(first[i]) and abs(first_f[j] - first[i]) > s["spacing"] + 1e-9:
+            (later if first_f[j] > first[i] else earlier).append((theta, first_f[j], first[i], slack_at_e0[j]))
+    lines += ["", f"Rows where the onsets differ by more than the full map's e step ({s['spacing']:.2f}):"]
+    if later:
+        lines.append(f"later in the full model at θ0 = {', '.join(f'{r[0]:.2f}' for r in later)} rad (by up to "
+                     f"{max(r[1] - r[2] for r in later):.3f} in e). Ten orbits lift ⟨Y⟩ above 4 only where the chaos "
+                     "is strong by then, so a full-model onset is an upper bound: these rows cannot tell a later "
+                     "onset from chaos too weak to show within 10 orbits.")
+    for theta, onset, reduced, slack in earlier:
+        cause = (f"its tether is slack {100 * slack:.0f}% of the time there, a state the reduced model's "
+                 "two-sided spring, which pushes where a tether would go slack, cannot reach" if slack > 0.05 else
+                 "its tether stays taut there (slack 0%), so the map does not say why")
+        lines.append(f"earlier in the full model at θ0 = {theta:.2f} rad, chaotic from e = {onset:.2f} against "
+                     f"{reduced:.4f}: {cause}.")
+    if not later and not earlier:
+        lines.append("none: the flexible, slack-capable tether keeps the reduced model's boundary.")
+    big = rows > 1.0
+    if big.any():
+        lines.append(f"On the circular orbit at θ0 > 1 rad the full model's tether is slack "
+                     f"{100 * slack_at_e0[big].min():.0f}-{100 * slack_at_e0[big].max():.0f}% of the time.")
+    return lines
 
 
 def section(atlas):
@@ -48,7 +87,7 @@ def section(atlas):
               "boundary that falls as θ0 grows (table above), not a property of the eccentricity alone; "
               f"{s['tumbled']} of the {s['chaotic']} chaotic points tumble. Along the tether's length the "
               "onset stays put, as it should: a dumbbell's pitch equation does not contain l."]
-    return lines
+    return lines + full_model(atlas, pitch, first)
 
 
 def main(atlas, path):

@@ -22,8 +22,8 @@ add_test(NAME reproduce_paper_full_outputs
 set_tests_properties(reproduce_paper_full PROPERTIES LABELS slow FIXTURES_SETUP paper_full TIMEOUT 3600)
 set_tests_properties(reproduce_paper_full_outputs PROPERTIES LABELS slow FIXTURES_REQUIRED paper_full)
 
-# scripts/atlas --quick: both atlases on a 4 x 3 grid over 20 orbits (a few seconds), then
-# their files and figures.
+# scripts/atlas --quick: the three atlases on a 4 x 3 grid over 20 orbits (the full model's
+# over 2; 8 s in all), then their files and figures.
 set(atlas_out ${CMAKE_CURRENT_BINARY_DIR}/atlas-quick)
 add_test(NAME atlas_quick
          COMMAND ${CMAKE_COMMAND} -E env TETHER_BIN=$<TARGET_FILE:tether> TETHER_ATLAS_OUT=${atlas_out}

@@ -7,7 +7,7 @@ import numpy as np
 import xarray
 
 folder = sys.argv[1]
-for name in ["atlas_reduced_e_pitch", "atlas_reduced_e_length"]:
+for name in ["atlas_reduced_e_pitch", "atlas_reduced_e_length", "atlas_full_e_pitch"]:
     m = xarray.open_dataset(os.path.join(folder, name + ".h5"), group="map")
     assert m.megno.shape == (3, 4), (name, m.megno.shape)
     assert (m.status.values == 0).all(), (name, m.message.values)
