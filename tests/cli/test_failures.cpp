@@ -57,6 +57,9 @@ bool wait_for_temporary(const std::string& dir, const std::string& name) {
 
 // A full-model simulation that runs for seconds (~4 s here) and opens its output at the start.
 const std::string long_simulation = "simulate --output.duration=4e5 --output.interval=100 -q";
+// A reduced-model one that runs to its end in about 0.5 s here (some seconds under the
+// sanitizers, where the full model's takes minutes), its output too opened at the start.
+const std::string reduced_simulation = "simulate --model.type=reduced --output.duration=2e7 --output.interval=1000 -q";
 
 }  // namespace
 
@@ -150,7 +153,7 @@ TEST_CASE("a file that appears under the output name during the run is not repla
           "[cli][failure]") {
   const std::string dir = fresh_directory("appeared");
   const std::string out = dir + "/race.h5";
-  const pid_t pid = tether::testing::spawn_tether(long_simulation + " -o " + out, dir + "/log");
+  const pid_t pid = tether::testing::spawn_tether(reduced_simulation + " -o " + out, dir + "/log");
   REQUIRE(wait_for_temporary(dir, "race.h5"));
   std::ofstream(out) << "written by someone else";
   const int status = tether::testing::wait_status(pid);
