@@ -8,9 +8,9 @@
 // command line writes; the Python side reads it back into NumPy arrays.
 //
 // While a command runs the GIL is released. On the main thread SIGINT and SIGTERM are taken
-// by interrupt.hpp's StopOnSignal, the sweep driver's graceful stop: a sweep stops within a
-// step and `simulate` after the next output sample, neither writing a result; then the
-// interpreter's own handlers are put back, the signal is handed to them and
+// by interrupt.hpp's StopOnSignal, the sweep driver's graceful stop: a sweep, `poincare` and
+// `lyapunov` stop within a step and `simulate` after the next output sample, none writing a
+// result; then the interpreter's own handlers are put back, the signal is handed to them and
 // PyErr_CheckSignals raises its exception (KeyboardInterrupt for Ctrl-C).
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
