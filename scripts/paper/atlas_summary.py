@@ -24,7 +24,8 @@ def onsets(path, key):
     first = [float(e[np.argmax(r)]) if r.any() else float("nan") for r in chaotic]
     summary = dict(points=chaotic.size, chaotic=int(chaotic.sum()), tumbled=int(m.tumbled.values.sum()),
                    failed=int((m.status.values != 0).sum()), spacing=float(e[1] - e[0]),
-                   slack=float(np.median(m.slack_fraction.values[chaotic])) if chaotic.any() else 0.0)
+                   slack=float(np.median(m.slack_fraction.values[chaotic])) if chaotic.any() else 0.0,
+                   slack_at_first_e=m.slack_fraction.values[:, 0])
     return rows, np.array(first), summary
 
 
@@ -36,8 +37,7 @@ def full_model(atlas, pitch, first):
              f"{s['tumbled']} tumbled, {s['failed']} failed; a chaotic point's tether is slack for a median "
              f"{100 * s['slack']:.0f}% of the time.", "",
              "| θ0 [rad] | onset, full model | onset, reduced model at that θ0 |", "|---|---|---|"]
-    m = xarray.open_dataset(os.path.join(atlas, "atlas_full_e_pitch.h5"), group="map")
-    slack_at_e0 = m.slack_fraction.values[:, 0]
+    slack_at_e0 = s["slack_at_first_e"]
     later, earlier = [], []  # (θ0, full onset, reduced onset, slack at e = 0) of rows a step or more apart
     for j, theta in enumerate(rows):
         i = int(np.argmin(np.abs(pitch - theta)))
