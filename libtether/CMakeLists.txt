@@ -15,6 +15,7 @@ add_library(tether_core STATIC
   src/case.cpp
   src/full_equilibria.cpp
   src/full_model.cpp
+  src/full_model_forces.cpp
   src/full_model_jacobian.cpp
   src/kepler.cpp
   src/reduced_model.cpp
@@ -37,9 +38,9 @@ target_link_libraries(tether_core PRIVATE ${KLU_LIBRARY})
 # Fixing both bounds at 32 for every side makes them agree. It changes no computed value.
 target_compile_definitions(tether_core PUBLIC EIGEN_MAX_ALIGN_BYTES=32 EIGEN_MAX_STATIC_ALIGN_BYTES=32)
 configure_file(include/tether/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/tether/version.hpp @ONLY)
-# Without trapping semantics GCC may turn the full-model RHS's shadow test into a select, and
+# Without trapping semantics GCC may turn the full-model's shadow test into a select, and
 # so vectorise that loop; the library never reads FP flags or unmasks traps, but that RHS may
-# now raise flags spuriously, so the flag is confined to its source file (the headers compute
+# now raise flags spuriously, so the flag is confined to its source files (the headers compute
 # the same values either way). No other math flag is relaxed (-fno-math-errno, for all of
 # tether's own sources, is in the top-level CMakeLists.txt): IEEE results are unchanged.
-set_source_files_properties(src/full_model.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(src/full_model.cpp src/full_model_forces.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -7,111 +7,24 @@
 // with each segment's δd = δρ_j − δρ_{j−1} taken from the relative coordinates directly (not
 // as a difference of absolute ones, which would lose the tether's scale to M's 6.7e6 m).
 #include <algorithm>
-#include <cmath>
 #include <vector>
 
-#include "tether/environment/atmosphere.hpp"
-#include "tether/environment/gravity.hpp"
-#include "tether/environment/heating.hpp"
-#include "tether/environment/solar.hpp"
 #include "tether/models/full_model.hpp"
 
 namespace tether {
 
-namespace {
-using Mat3 = Eigen::Matrix3d;
-constexpr double switch_band = 1e-9;  // within this of the slack surface J takes the taut branch
-}  // namespace
+using forces::JacobianBlocks;
 
-struct FullModel::Linearisation {
-  std::vector<Mat3> own_position;  // per node: ∂A_i/∂X_i of gravity and drag [1/s²]
-  std::vector<Mat3> own_velocity;  // per node: ∂A_i/∂V_i of drag [1/s]
-  std::vector<Mat3> stiffness;     // per segment: ∂f/∂d of the pull f = P d/ℓ on its upper node [N/m]
-  std::vector<Mat3> damping;       // per segment: ∂f/∂ḋ [N s/m]
-  std::vector<Vec3> thermal;       // per segment: ∂f/∂T (expansion) [N/K]
-  std::vector<Mat3> light;         // per segment: ∂F_s/∂d of its SRP force, half on each end node [N/m]
-  std::vector<Vec3> heat_stretch;  // per segment: ∂Ṫ/∂d [K/(s m)]
-  std::vector<Vec3> heat_centre;   // per segment: ∂Ṫ/∂r_c, r_c its centre [K/(s m)]
-  std::vector<double> heat_self;   // per segment: ∂Ṫ/∂T [1/s]
-
-  void resize(int nodes) {
-    const auto N = static_cast<std::size_t>(nodes), S = N - 1;
-    own_position.resize(N);
-    own_velocity.resize(N);
-    for (std::vector<Mat3>* m : {&stiffness, &damping, &light}) m->resize(S);
-    for (std::vector<Vec3>* v : {&thermal, &heat_stretch, &heat_centre}) v->resize(S);
-    heat_self.resize(S);
-  }
-};
-
-void FullModel::linearise(const State& x, Linearisation& l) const {
-  const int N = node_count(), S = N - 1;
-  if (static_cast<int>(l.own_position.size()) != N) l.resize(N);
-  const Vec3 rM = mother_position(x), vM = mother_velocity(x);
-  const Vec3 k_axis = env_.spin_axis, sun = env_.sun_direction;
-  const double re = p_.earth_radius;
-  const auto rho = [&](int i) { return i ? relative_position(x, i) : Vec3::Zero(); };
-  const auto rho_dot = [&](int i) { return i ? relative_velocity(x, i) : Vec3::Zero(); };
-
-  for (int i = 0; i < N; ++i) {  // gravity and drag act on each node alone
-    const Vec3 r = rM + rho(i);
-    const double radius = r.norm(), inv_r = 1.0 / radius;
-    l.own_position[i] =
-        environment::gravity_gradient(r, inv_r, r.dot(k_axis), k_axis, p_.mu, re, env_.j2_coefficient, env_.j2);
-    l.own_velocity[i].setZero();
-    if (!env_.drag) continue;
-    const Vec3 wind = environment::co_rotating_wind_velocity(r, vM + rho_dot(i), env_.earth_rotation, k_axis);
-    const double h = radius - re;
-    const double factor = environment::drag_factor(wind.norm(), density_(h), drag_coefficient_[i], drag_area_[i]);
-    const environment::DragJacobian dj = environment::drag_jacobian(wind, inv_r * r, factor, density_.log_slope(h),
-                                                                    env_.earth_rotation, k_axis);
-    l.own_position[i] += inverse_mass_[i] * dj.position;
-    l.own_velocity[i] = inverse_mass_[i] * dj.velocity;
-  }
-
-  const double EA = p_.axial_stiffness, alpha = p_.damping;
-  for (int k = 0; k < S; ++k) {  // segment k + 1 joins nodes k and k + 1
-    const Vec3 d = rho(k + 1) - rho(k), dv = rho_dot(k + 1) - rho_dot(k);
-    const double ell = d.norm();
-    const double l0 = natural_length_[k];
-    const double temperature = env_.heating ? x[temperature_index(k + 1)] : env_.thermal.T_st;
-    const double natural = natural_length(x, k + 1);
-    const Vec3 u = ell > 0.0 ? Vec3(d / ell) : Vec3::Zero();
-    l.stiffness[k].setZero();
-    l.damping[k].setZero();
-    l.thermal[k].setZero();
-    if (ell > 0.0) {
-      // P = EA [(ℓ/ℓ_e − 1) + α_d (d·ḋ)/(ℓ ℓ_e)] on the taut branch:
-      //   ∂P/∂d = (EA/ℓ_e) [u + α_d (ḋ − (u·ḋ) u)/ℓ],  ∂P/∂ḋ = (EA α_d/ℓ_e) u,  ∂P/∂ℓ_e = −(P + EA)/ℓ_e;
-      //   f = P u:  ∂f/∂d = (P/ℓ)(I − u uᵀ) + u ∂P/∂dᵀ,  ∂f/∂ḋ = u ∂P/∂ḋᵀ.
-      const double strain = ell / natural - 1.0;
-      const double P = EA * (strain + alpha * u.dot(dv) / natural);
-      if (strain >= -switch_band && P >= -switch_band * EA) {
-        const Vec3 dP_dd = (EA / natural) * (u + (alpha / ell) * (dv - u.dot(dv) * u));
-        l.stiffness[k] = (P / ell) * (Mat3::Identity() - u * u.transpose()) + u * dP_dd.transpose();
-        l.damping[k] = (EA * alpha / natural) * (u * u.transpose());
-        if (env_.heating) l.thermal[k] = (-(P + EA) / natural * l0 * env_.thermal.alpha_l) * u;
-      }
-    }
-    if (!(env_.solar_pressure || env_.heating)) continue;
-    const Vec3 centre = rM + 0.5 * (rho(k) + rho(k + 1));
-    const double projected = environment::in_shadow(centre, sun, re) ? 0.0 : environment::sunlit_projected_length(d, sun);
-    const Vec3 dq_dd = environment::sunlit_projected_length_gradient(d, sun, projected);
-    if (env_.solar_pressure) {
-      l.light[k] = environment::solar_pressure_factor(env_.solar_pressure_constant, env_.tether_reflectivity,
-                                                      env_.thermal.diameter) *
-                   (sun * dq_dd.transpose());
-    }
-    if (env_.heating) {
-      // Ṫ = (heat.solar q + heat.earth_ir ℓ f(|r_c|²) − heat.emission T⁴ ℓ) / (c_t m_j).
-      const double c = inverse_heat_capacity_[k], t3 = temperature * temperature * temperature;
-      const double centre2 = centre.squaredNorm();
-      const double view = environment::view_factor_of_squared_distance(centre2, re);
-      l.heat_stretch[k] = c * (heat_.solar * dq_dd + (heat_.earth_ir * view - heat_.emission * t3 * temperature) * u);
-      l.heat_centre[k] = (c * heat_.earth_ir * ell * 2.0 * environment::view_factor_slope(centre2, re)) * centre;
-      l.heat_self[k] = -4.0 * c * heat_.emission * t3 * ell;
-    }
-  }
+// Each switched-on component fills its blocks (full_model_forces.hpp), from one geometry pass.
+void FullModel::linearise(const State& x, JacobianBlocks& b) const {
+  thread_local forces::Geometry g;
+  measure(x, g);
+  if (static_cast<int>(b.own_position.size()) != node_count()) b.resize(node_count());
+  gravity_.linearise(g, b);
+  tension_.linearise(g, env_.heating ? &heating_.natural_slope() : nullptr, b);
+  if (env_.drag) drag_.linearise(g, inverse_mass_, b);
+  if (env_.solar_pressure) solar_pressure_.linearise(g, b);
+  if (env_.heating) heating_.linearise(g, b);
 }
 
 // The product on transposed directions, vt = vᵀ (K × n) to jt = (J v)ᵀ: each state component's
@@ -119,7 +32,7 @@ void FullModel::linearise(const State& x, Linearisation& l) const {
 // directions when K is large (3-4× faster than 3 × K blocks for K = n), and is fixed-size code
 // for K = 1.
 template <int K>
-void FullModel::apply_transposed(const Linearisation& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
+void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
                                  Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const {
   const int N = node_count(), S = N - 1;
   const Eigen::Index vel = velocity_index(0), temp = 6 * N;
@@ -168,7 +81,7 @@ void FullModel::apply_transposed(const Linearisation& l, const Eigen::Matrix<dou
 }
 
 // jv = J v: a few directions one at a time (fixed-size code), many at once.
-void FullModel::apply(const Linearisation& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const {
+void FullModel::apply(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const {
   constexpr Eigen::Index one_at_a_time = 8;
   if (v.cols() <= one_at_a_time) {
     thread_local Eigen::RowVectorXd vt, jt;
@@ -187,7 +100,7 @@ void FullModel::apply(const Linearisation& l, const Eigen::Ref<const Matrix>& v,
 
 void FullModel::jacobian_product(const State& x, double, const Eigen::Ref<const Matrix>& v,
                                  Eigen::Ref<Matrix> jv) const {
-  thread_local Linearisation l;
+  thread_local JacobianBlocks l;
   linearise(x, l);
   apply(l, v, jv);
 }

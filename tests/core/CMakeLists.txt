@@ -1,6 +1,7 @@
 tether_test_suite(test_core
   test_case.cpp
   test_full_model.cpp
+  test_full_model_forces.cpp
   test_full_model_jacobian.cpp
   test_integrator.cpp
   test_kepler.cpp

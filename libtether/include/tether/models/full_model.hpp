@@ -16,23 +16,27 @@
 //   (3N positions [m], 3N velocities [m/s], n+1 segment temperatures [K]).
 // Orbital frame o-xyz at M: y = r̂_M, z = ĥ_M, x = y × z; pitch θ = atan2(ρ_x, −ρ_y).
 //
-// Space environment (physics.md §4), each switched on in Environment and applied as
-// loops over nodes or segments inside the RHS (a switched-off term is skipped):
+// Space environment (physics.md §4), each switched on in Environment:
 //   J2 gravity on every node; drag on M, S (satellite areas) and beads (S = d l_e);
 //   solar pressure on lit satellites and on lit segments (split half to each end node);
 //   heating: segment temperature states and thermal expansion of the natural lengths.
-// The RHS runs in vectorised passes over nodes and segments (full_model.cpp): squared norms;
-// square roots and divisions; scalar factors per node (gravity, drag, solar pressure) and per
-// segment (P/ℓ, heat flows); then one assembly of the accelerations.
+// Each force is a component (full_model_forces.hpp) with its kernel, Jacobian blocks, energy
+// term, switching functions and case keys. The RHS (full_model.cpp) measures the shared
+// geometry once, in vectorised passes over nodes and segments (squared norms, then the square
+// roots and divisions), lets each switched-on component add its forces, and assembles the
+// accelerations once.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tether/case.hpp"
 #include "tether/environment/atmosphere.hpp"
 #include "tether/environment/heating.hpp"
 #include "tether/kepler.hpp"
+#include "tether/models/full_model_forces.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
@@ -73,6 +77,10 @@ class FullModel {
 
   explicit FullModel(const Parameters& p, const Environment& env);
   static FullModel from_case(const Case& c);
+  // The case keys the model reads itself; its force components list theirs (forces::*::keys).
+  static constexpr std::array<std::string_view, 8> keys{
+      "model.nodes",         "tether.length",      "tether.linear_density", "satellites.mother_mass",
+      "satellites.sub_mass", "orbit.perigee_altitude", "orbit.eccentricity", "orbit.arg_perigee"};
 
   // --- the system interface --------------------------------------------------------
   Eigen::Index dimension() const { return 6 * node_count() + (env_.heating ? segment_count() : 0); }
@@ -108,6 +116,12 @@ class FullModel {
   const SparseMatrix& jacobian_pattern() const { return pattern_; }
   // JV = J(x) V for the k columns of V (n × k), in O(n k) without forming J.
   void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+
+  // The switching functions at x, for event-aware code: every segment's slack (η − 1) and clamp
+  // (P/EA), and with solar pressure or heating the shadow's edge at every segment centre, and
+  // with solar pressure at M and S (forces::Switch). Each changes sign where its force's branch
+  // does: the RHS is continuous but kinked across slack and clamp, and jumps across a shadow edge.
+  std::vector<forces::Switch> switches(const State& x) const;
 
   // --- layout ------------------------------------------------------------------------
   int beads() const { return p_.beads; }
@@ -166,12 +180,11 @@ class FullModel {
   const Environment& environment() const { return env_; }
 
  private:
-  double segment_tension(double length, double inv_length, double d_dot_dv, double inv_natural) const;
-  struct Linearisation;  // per-node and per-segment derivative blocks (full_model_jacobian.cpp)
-  void linearise(const State& x, Linearisation& l) const;
-  void apply(const Linearisation& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+  void measure(const State& x, forces::Geometry& g) const;  // the shared geometry pass
+  void linearise(const State& x, forces::JacobianBlocks& b) const;
+  void apply(const forces::JacobianBlocks& b, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
   template <int K>
-  void apply_transposed(const Linearisation& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
+  void apply_transposed(const forces::JacobianBlocks& b, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
                         Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const;
   void solve_equilibrium();
   SparseMatrix build_jacobian_pattern() const;
@@ -179,19 +192,20 @@ class FullModel {
 
   Parameters p_;
   Environment env_;
-  environment::DensityProfile density_;
-  environment::HeatingCoefficients heat_;
-  std::vector<double> mass_;                     // per node [kg]
-  Eigen::ArrayXd inverse_mass_;                  // per node [1/kg]
-  Eigen::ArrayXd natural_length_;                // per segment, at T_st [m]
-  Eigen::ArrayXd inverse_natural_length_;        // per segment [1/m]
-  Eigen::ArrayXd drag_area_, drag_coefficient_;  // per node: S [m^2], C_D [-]
-  Eigen::ArrayXd inverse_heat_capacity_;         // per segment, 1/(c_t m_j) [K/J]
-  std::vector<double> eq_depth_;                 // per node, depth below M at the relative equilibrium [m]
+  std::vector<double> mass_;               // per node [kg]
+  Eigen::ArrayXd inverse_mass_;            // per node [1/kg]
+  Eigen::ArrayXd natural_length_;          // per segment, at T_st [m]
+  Eigen::ArrayXd inverse_natural_length_;  // per segment [1/m]
+  forces::Gravity gravity_;
+  forces::Tension tension_;
+  forces::Drag drag_;
+  forces::Sunlight sunlight_;
+  forces::SolarPressure solar_pressure_;
+  forces::Heating heating_;
+  std::vector<double> eq_depth_;  // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
-  Eigen::Matrix<double, 3, 2> sun_across_;    // unit u1, u2 completing e_sun to an orthonormal basis
   SparseMatrix pattern_;                      // jacobian_pattern(), built once
   Eigen::VectorXi colour_;                    // per state component: its column's colour in J's compression
   Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
