@@ -1,6 +1,8 @@
 // The full model's force components (full_model_forces.hpp). Loops over 3-vectors read the flat
 // arrays through raw pointers, so that the compiler vectorises them across nodes and segments
-// (stride-3 loads); -fno-trapping-math lets it turn the shadow test into a select.
+// (stride-3 loads); -fno-trapping-math lets it turn the shadow test into a select. The kernels
+// read the members they use through locals: a store to a scratch array could otherwise alias a
+// member double, and the compiler would reload it in every iteration instead of vectorising.
 #include "tether/models/full_model_forces.hpp"
 
 #include <cmath>
@@ -54,10 +56,13 @@ Gravity::Gravity(double mu, double earth_radius, bool j2, double j2_coefficient,
 
 void Gravity::field(const Geometry& g, Scratch& s) const {
   const double* r = g.r.data();
+  const double mu = mu_, re = re_, j2_coefficient = j2_coefficient_;
+  const bool j2 = j2_;
+  const Vec3 k = k_;
   for (int i = 0; i < g.nodes; ++i) {
     const double* ri = r + 3 * i;
-    const double z = ri[0] * k_[0] + ri[1] * k_[1] + ri[2] * k_[2];
-    const environment::GravityCoefficients c = environment::gravity_coefficients(g.inv_r[i], z, mu_, re_, j2_coefficient_, j2_);
+    const double z = ri[0] * k[0] + ri[1] * k[1] + ri[2] * k[2];
+    const environment::GravityCoefficients c = environment::gravity_coefficients(g.inv_r[i], z, mu, re, j2_coefficient, j2);
     s.radial[i] = c.radial;
     s.axial[i] = c.axial;
   }
@@ -97,8 +102,9 @@ double Tension::tension(double ell, double inv_ell, double d_dot_dv, double inv_
 
 void Tension::set_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const {
   const int S = g.segments();
+  const Tension law = *this;
   for (int k = 0; k < S; ++k) {
-    const double P = tension(g.ell[k], g.inv_ell[k], g.d_dot_dv[k], g.inv_natural[k]);
+    const double P = law.tension(g.ell[k], g.inv_ell[k], g.d_dot_dv[k], g.inv_natural[k]);
     const double over_ell = P > 0.0 ? P * g.inv_ell[k] : 0.0;  // P/ℓ; 0, not 0·∞, for a zero-length segment
     for (int c = 0; c < 3; ++c) s.pull(c, k) = over_ell * g.d(c, k);
   }
@@ -158,13 +164,15 @@ void Drag::add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) c
   s.wind = NodeVectors(g.velocity, 3, N).colwise() + g.mother_velocity;
   s.wind.col(0) = g.mother_velocity;
   const double* r = g.r.data();
+  const double omega_e = omega_e_, re = re_;
+  const Vec3 k = k_;
   for (int i = 0; i < N; ++i) {
     Eigen::Map<Vec3> vi(s.wind.data() + 3 * i);
-    vi = environment::co_rotating_wind_velocity(Eigen::Map<const Vec3>(r + 3 * i), vi, omega_e_, k_);
+    vi = environment::co_rotating_wind_velocity(Eigen::Map<const Vec3>(r + 3 * i), vi, omega_e, k);
   }
   s.speed = s.wind.colwise().squaredNorm().transpose().array().sqrt();
-  const environment::DensityProfile density = density_;  // a local: provably not aliased by the stores
-  for (int i = 0; i < N; ++i) s.drag[i] = density(g.r2[i] * g.inv_r[i] - re_);  // ρ_a first, in its own loop
+  const environment::DensityProfile density = density_;
+  for (int i = 0; i < N; ++i) s.drag[i] = density(g.r2[i] * g.inv_r[i] - re);  // ρ_a first, in its own loop
   for (int i = 0; i < N; ++i) s.drag[i] = environment::drag_factor(s.speed[i], s.drag[i], coefficient_[i], area_[i]);
   double* const f = force.data();
   const double* const v = s.wind.data();
@@ -197,19 +205,20 @@ Sunlight::Sunlight(const Vec3& sun_direction, double earth_radius) : sun_(sun_di
 // across it give the shadow test and |r_c|²; the segment's squares across it give
 // (ℓ|sin β|)² = |d × e_sun|² (solar.hpp: sunlit_projected_length).
 void Sunlight::measure(Geometry& g) const {
-  const Vec3 u1 = across_.col(0), u2 = across_.col(1);
+  const Vec3 sun = sun_, u1 = across_.col(0), u2 = across_.col(1);
+  const double re = re_;
   const double *r = g.r.data(), *d = g.d.data();
   double *projected = g.projected.data(), *centre2 = g.centre2.data();
   for (int k = 0; k < g.segments(); ++k) {
     const double* ends = r + 3 * k;  // node k, then node k + 1
     const double* dk = d + 3 * k;
     const double cx = 0.5 * (ends[0] + ends[3]), cy = 0.5 * (ends[1] + ends[4]), cz = 0.5 * (ends[2] + ends[5]);
-    const double along = cx * sun_[0] + cy * sun_[1] + cz * sun_[2];
+    const double along = cx * sun[0] + cy * sun[1] + cz * sun[2];
     const double c1 = cx * u1[0] + cy * u1[1] + cz * u1[2], c2 = cx * u2[0] + cy * u2[1] + cz * u2[2];
     const double across2 = c1 * c1 + c2 * c2;
     const double q1 = dk[0] * u1[0] + dk[1] * u1[1] + dk[2] * u1[2];
     const double q2 = dk[0] * u2[0] + dk[1] * u2[1] + dk[2] * u2[2];
-    projected[k] = environment::in_cylindrical_shadow(along, across2, re_) ? 0.0 : q1 * q1 + q2 * q2;
+    projected[k] = environment::in_cylindrical_shadow(along, across2, re) ? 0.0 : q1 * q1 + q2 * q2;
     centre2[k] = along * along + across2;
   }
   g.projected = g.projected.sqrt();
@@ -236,8 +245,9 @@ void SolarPressure::add_forces(const Geometry& g, Scratch& s, MutableNodeVectors
   if (!environment::in_shadow(g.r.col(0), sun_, re_)) s.along_sun[0] += mother_factor_;
   if (!environment::in_shadow(g.r.col(S), sun_, re_)) s.along_sun[S] += sub_factor_;
   double* const f = force.data();
+  const Vec3 sun = sun_;
   for (int i = 0; i < N; ++i)
-    for (int c = 0; c < 3; ++c) f[3 * i + c] += s.along_sun[i] * sun_[c];
+    for (int c = 0; c < 3; ++c) f[3 * i + c] += s.along_sun[i] * sun[c];
 }
 
 void SolarPressure::linearise(const Geometry& g, JacobianBlocks& b) const {
@@ -262,8 +272,9 @@ Heating::Heating(const environment::ThermalParameters& thermal, double solar_flu
       inverse_heat_capacity_((thermal.heat_capacity * linear_density * reference_length).inverse()) {}
 
 void Heating::expand(Geometry& g) const {
+  const double alpha_l = thermal_.alpha_l, T_st = thermal_.T_st;
   for (int k = 0; k < g.segments(); ++k)
-    g.natural[k] = environment::natural_length(reference_length_[k], thermal_.alpha_l, g.temperature[k], thermal_.T_st);
+    g.natural[k] = environment::natural_length(reference_length_[k], alpha_l, g.temperature[k], T_st);
   g.inv_ell = (g.ell * g.natural).inverse();
   g.heated_inv_natural = g.ell * g.inv_ell;
   g.inv_ell *= g.natural;
@@ -271,11 +282,13 @@ void Heating::expand(Geometry& g) const {
 }
 
 void Heating::rates(const Geometry& g, double* rate) const {
+  const environment::HeatingCoefficients heat = heat_;
+  const double re = re_;
   for (int k = 0; k < g.segments(); ++k) {
-    const double view = environment::view_factor_of_squared_distance(g.centre2[k], re_);
-    const double phi_s = heat_.solar * g.projected[k];  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
-    const double phi_e = environment::earth_ir_power(heat_.earth_ir, g.ell[k], view);
-    const double phi_t = environment::emitted_power(heat_.emission, g.temperature[k], g.ell[k]);
+    const double view = environment::view_factor_of_squared_distance(g.centre2[k], re);
+    const double phi_s = heat.solar * g.projected[k];  // φ_s = α_sr I_s d ℓ|sin β|, zero in shadow
+    const double phi_e = environment::earth_ir_power(heat.earth_ir, g.ell[k], view);
+    const double phi_t = environment::emitted_power(heat.emission, g.temperature[k], g.ell[k]);
     rate[k] = (phi_s + phi_e - phi_t) * inverse_heat_capacity_[k];
   }
 }
