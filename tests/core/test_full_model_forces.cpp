@@ -116,6 +116,38 @@ TEST_CASE("full model: a segment's slack switch vanishes where the RHS has its k
   }
 }
 
+TEST_CASE("full model: a stretching segment's tension jumps where its slack switch vanishes", "[full][forces]") {
+  // The same path, with node j moving away from node j − 1 at w = 0.1 m/s: at η = 1 the
+  // damping term switches on at once, P = EA α_d ℓ̇/ℓ_e (a snap), so the acceleration of node j
+  // jumps by EA α_d w/(ℓ_e m_j); the clamp function stays positive, α_d w/ℓ_e, through it.
+  const FullModel m = model_with(false, false, false);
+  const double w = 0.1;
+  for (int j : {2, 7}) {
+    State x0 = m.initial_state(0.0, 0.0);
+    const Vec3 d = m.relative_position(x0, j) - m.relative_position(x0, j - 1);
+    const Vec3 u = d.normalized();
+    x0.segment<3>(m.velocity_index(j)) += w * u;
+    const double stretch = d.norm() - m.natural_length(j);
+    const auto path = [&](double s) {
+      State x = x0;
+      x.segment<3>(FullModel::position_index(j)) -= s * u;
+      return x;
+    };
+    const double root = switch_root(m, path, Switch::Kind::slack, j, 0.0, 2.0 * stretch);
+    CHECK(switch_value(m, path(root), Switch::Kind::clamp, j) ==
+          Approx(m.parameters().damping * w / m.natural_length(j)).epsilon(1e-3));
+    const auto along = [&](double s) {
+      State dxdt(x0.size());
+      m(path(s), dxdt, 0.0);
+      return u.dot(dxdt.segment<3>(m.velocity_index(j)));
+    };
+    const double expected = m.parameters().axial_stiffness * m.parameters().damping * w / m.natural_length(j) / m.node_mass(j);
+    const double h = 1e-6 * stretch;
+    INFO("segment " << j << ": expected jump " << expected);
+    CHECK(along(root + h) - along(root - h) == Approx(expected).epsilon(1e-3));  // slack side minus taut: + P/m
+  }
+}
+
 TEST_CASE("full model: the shadow switches vanish where the RHS jumps", "[full][forces]") {
   // M is slid along its velocity near the shadow's edge (e_sun = +X, the orbit in the XY plane:
   // the cylinder's edge is at |Y| = R_E on the dark side). A segment's heating rate jumps by

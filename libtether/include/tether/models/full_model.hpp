@@ -94,9 +94,11 @@ class FullModel {
   // tension's stiffness, its damping (velocity block) and, with heating, its dependence on the
   // temperatures through ℓ_e(T); drag with the co-rotating wind and the density's altitude
   // gradient; solar pressure on lit elements; the heat flows' T⁴ terms, view factor and
-  // projected length. The RHS is continuous but not smooth on the switching surfaces (a
-  // segment going slack, the shadow's edge): J is the derivative of the branch active at x,
-  // and the shadow's jump is an event, not part of J. Within 1e-9 of the slack surface
+  // projected length. The RHS is not smooth on the switching surfaces (switches()): it is
+  // kinked where a segment goes slack at rest or where P reaches 0, and it jumps where a
+  // segment passes η = 1 while it stretches (the damping term, EA α_d ℓ̇/ℓ_e) and at the
+  // shadow's edge. J is the derivative of the branch active at x; the jumps are events, not
+  // part of J. Within 1e-9 of the slack surface
   // (strain and Kelvin-Voigt P/EA both ≥ −1e-9) J takes the taut branch, the one-sided
   // derivative of a tether that is straight and just taut (the along-orbit equilibria).
   //
@@ -120,7 +122,8 @@ class FullModel {
   // The switching functions at x, for event-aware code: every segment's slack (η − 1) and clamp
   // (P/EA), and with solar pressure or heating the shadow's edge at every segment centre, and
   // with solar pressure at M and S (forces::Switch). Each changes sign where its force's branch
-  // does: the RHS is continuous but kinked across slack and clamp, and jumps across a shadow edge.
+  // does: across slack the RHS jumps by the damping term EA α_d ℓ̇/ℓ_e (a kink if ℓ̇ = 0), across
+  // clamp it is kinked, across a shadow edge it jumps.
   std::vector<forces::Switch> switches(const State& x) const;
 
   // --- layout ------------------------------------------------------------------------

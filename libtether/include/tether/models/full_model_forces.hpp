@@ -83,7 +83,7 @@ struct JacobianBlocks {
 // A switching function: its sign changes where the force's branch does (FullModel::switches).
 struct Switch {
   enum class Kind {
-    slack,           // segment `element`: η − 1 (taut above 0)
+    slack,           // segment `element`: η − 1 (taut above 0; P jumps by EA α_d ℓ̇/ℓ_e across it)
     clamp,           // segment `element`: P/EA = (η − 1) + α_d ℓ̇/ℓ_e (pulls above 0; meaningful where η > 1)
     segment_shadow,  // segment `element`'s centre: solar.hpp shadow_function [m] (lit above 0)
     node_shadow,     // satellite node `element` (0 = M, n + 1 = S): the same [m]
