@@ -7,7 +7,6 @@
 
 #include "tether/case.hpp"
 #include "tether/constants.hpp"
-#include "tether/environment/gravity.hpp"
 #include "tether/environment/solar.hpp"
 
 namespace tether {
@@ -319,13 +318,13 @@ double FullModel::longitudinal(const State& x, double) const {
   return relative_position(x, node_count() - 1).norm() - sub_distance_;
 }
 
+// From the RHS's own geometry, so that a segment is slack here exactly when it is in the RHS
+// (the map's slack observer calls this after every step: its scratch is per thread).
 Eigen::VectorXd FullModel::tensions(const State& x) const {
+  thread_local forces::Geometry g;
+  measure(x, g);
   Eigen::VectorXd P(segment_count());
-  for (int j = 1; j <= segment_count(); ++j) {
-    const Vec3 d = relative_position(x, j) - (j > 1 ? relative_position(x, j - 1) : Vec3::Zero());
-    const Vec3 dv = relative_velocity(x, j) - (j > 1 ? relative_velocity(x, j - 1) : Vec3::Zero());
-    P[j - 1] = tension_.tension(d.norm(), 1.0 / d.norm(), d.dot(dv), 1.0 / natural_length(x, j));
-  }
+  for (int k = 0; k < segment_count(); ++k) P[k] = tension_.tension(g.ell[k], g.inv_ell[k], g.d_dot_dv[k], g.inv_natural[k]);
   return P;
 }
 

@@ -15,12 +15,6 @@ namespace tether::forces {
 
 namespace {
 constexpr double switch_band = 1e-9;  // within this of the slack surface J takes the taut branch
-
-// −μ (1/|r+ρ| − 1/|r|) without cancellation: μ (2 r·ρ + |ρ|²) / (|r| |r+ρ| (|r| + |r+ρ|)).
-double potential_difference(const Vec3& r, const Vec3& rho, double mu) {
-  const double a = r.norm(), b = (r + rho).norm();
-  return mu * (2.0 * r.dot(rho) + rho.squaredNorm()) / (a * b * (a + b));
-}
 }  // namespace
 
 void Geometry::resize(int node_count) {
@@ -80,7 +74,7 @@ Gravity::Potential Gravity::energy(NodeVectors position, const std::vector<doubl
   double m_tot = 0.0, internal = 0.0;
   for (int i = 0; i < position.cols(); ++i) {
     m_tot += mass[i];
-    if (i) internal += mass[i] * potential_difference(rM, position.col(i), mu_);
+    if (i) internal += mass[i] * environment::point_mass_potential_difference(rM, position.col(i), mu_);
     if (j2_) {
       const Vec3 r = i ? Vec3(rM + position.col(i)) : rM;
       internal += mass[i] * environment::j2_potential(r, mu_, re_, j2_coefficient_, k_);
@@ -96,7 +90,7 @@ Gravity::Potential Gravity::energy(NodeVectors position, const std::vector<doubl
 double Tension::tension(double ell, double inv_ell, double d_dot_dv, double inv_natural) const {
   const double strain = ell * inv_natural - 1.0;
   if (!(strain > 0.0)) return 0.0;
-  const double P = EA_ * (strain + alpha_ * d_dot_dv * inv_ell * inv_natural);
+  const double P = kelvin_voigt(strain, d_dot_dv * inv_ell * inv_natural);
   return P > 0.0 ? P : 0.0;
 }
 
@@ -126,7 +120,7 @@ void Tension::linearise(const Geometry& g, const Eigen::ArrayXd* natural_slope, 
     const Vec3 u = g.d.col(k) / ell, dv = g.dv.col(k);
     const double inv_natural = g.inv_natural[k];
     const double strain = ell * inv_natural - 1.0;
-    const double P = EA_ * (strain + alpha_ * u.dot(dv) * inv_natural);
+    const double P = kelvin_voigt(strain, u.dot(dv) * inv_natural);
     if (!(strain >= -switch_band && P >= -switch_band * EA_)) continue;
     const Vec3 dP_dd = (EA_ * inv_natural) * (u + (alpha_ / ell) * (dv - u.dot(dv) * u));
     b.stiffness[k] = (P / ell) * (Mat3::Identity() - u * u.transpose()) + u * dP_dd.transpose();
@@ -144,11 +138,14 @@ double Tension::energy(const Geometry& g) const {
   return elastic;
 }
 
+// A zero-length segment is slack, −1 for both (its 1/ℓ, and with heating its 1/ℓ_e, are not finite).
 void Tension::switches(const Geometry& g, std::vector<Switch>& out) const {
   for (int k = 0; k < g.segments(); ++k) {
-    const double strain = g.ell[k] * g.inv_natural[k] - 1.0;
+    const bool empty = !(g.ell[k] > 0.0);
+    const double strain = empty ? -1.0 : g.ell[k] * g.inv_natural[k] - 1.0;
+    const double rate = empty ? 0.0 : g.d_dot_dv[k] * g.inv_ell[k] * g.inv_natural[k];
     out.push_back({Switch::Kind::slack, k + 1, strain});
-    out.push_back({Switch::Kind::clamp, k + 1, strain + alpha_ * g.d_dot_dv[k] * g.inv_ell[k] * g.inv_natural[k]});
+    out.push_back({Switch::Kind::clamp, k + 1, kelvin_voigt(strain, rate) / EA_});
   }
 }
 

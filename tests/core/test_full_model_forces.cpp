@@ -1,11 +1,14 @@
-// The full model's force components (full_model_forces.hpp): the case keys they declare, and
-// their switching functions, checked against the RHS itself: a slack or clamp function's root
-// is where the RHS has a kink, a shadow function's root where it jumps.
+// The full model's force components (full_model_forces.hpp): the case keys they declare, checked
+// against the RHS (a key a component does not list must not move its forces), and their
+// switching functions, checked against the RHS itself: a slack function's root is where the RHS
+// has a kink, or a jump for a stretching segment; a shadow function's root is where it jumps.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <set>
 #include <string>
+#include <string_view>
 
 #include "tether/case.hpp"
 #include "tether/constants.hpp"
@@ -48,14 +51,24 @@ double rate(const FullModel& m, const State& x, Eigen::Index component) {
   return dxdt[component];
 }
 
-FullModel model_with(bool drag, bool solar_pressure, bool heating) {
+Case case_with(bool drag, bool solar_pressure, bool heating) {
   Case c;
   c.model.nodes = 6;
   c.environment.j2 = true;
   c.environment.drag = drag;
   c.environment.solar_pressure = solar_pressure;
   c.environment.heating = heating;
-  return FullModel::from_case(c);
+  return c;
+}
+
+FullModel model_with(bool drag, bool solar_pressure, bool heating) {
+  return FullModel::from_case(case_with(drag, solar_pressure, heating));
+}
+
+State rhs(const FullModel& m, const State& x) {
+  State dxdt(x.size());
+  m(x, dxdt, 0.0);
+  return dxdt;
 }
 
 }  // namespace
@@ -82,10 +95,71 @@ TEST_CASE("full model: the components' keys are case keys and cover every key th
   }
 }
 
+TEST_CASE("full model: a key that a component does not list leaves its forces unchanged", "[full][forces]") {
+  // One optional component on at a time (point gravity and the tension always are), at one
+  // state: stretching, librating, 250 K warm, lit, at 350 km. Every real key of the physical
+  // sections is changed by 10% (from 0: to 0.1); the RHS at that state must move for the keys
+  // the component or the tension lists, and for no other key but the model's own.
+  struct Component {
+    const char* name;
+    bool j2, drag, solar_pressure, heating;
+    std::set<std::string> keys;
+  };
+  std::set<std::string> always, none;
+  add(always, forces::Tension::keys);
+  std::set<std::string> j2, drag, solar_pressure, heating;
+  add(j2, forces::Gravity::keys);
+  add(drag, forces::Drag::keys);
+  add(solar_pressure, forces::SolarPressure::keys);
+  add(heating, forces::Heating::keys);
+  std::set<std::string> model_keys;
+  add(model_keys, FullModel::keys);
+  for (const Component& comp :
+       {Component{"none", false, false, false, false, none}, Component{"J2", true, false, false, false, j2},
+        Component{"drag", false, true, false, false, drag},
+        Component{"solar pressure", false, false, true, false, solar_pressure},
+        Component{"heating", false, false, false, true, heating}}) {
+    Case base = case_with(comp.drag, comp.solar_pressure, comp.heating);
+    base.environment.j2 = comp.j2;
+    const FullModel m = FullModel::from_case(base);
+    State x = m.initial_state(0.1, 1e-4);
+    for (Eigen::Index i = m.velocity_index(1); i < m.velocity_index(0) + 3 * m.node_count(); ++i) x[i] += 1e-3 * std::sin(i);
+    if (comp.heating) x.tail(m.segment_count()).setConstant(250.0);
+    const State f0 = rhs(m, x);
+    for (const KeySpec& k : case_keys()) {
+      const std::string name = k.section + "." + k.name;
+      if (k.kind != KeySpec::Kind::real || model_keys.count(name)) continue;
+      if (k.section != "orbit" && k.section != "tether" && k.section != "satellites") continue;
+      double v = 0.0;
+      REQUIRE(parse_real(k.get(base), v));
+      Case changed = base;
+      set_case_value(changed, name, format_number(v == 0.0 ? 0.1 : 1.1 * v));
+      const bool moved = rhs(FullModel::from_case(changed), x) != f0;
+      INFO(comp.name << ": " << name);
+      CHECK(moved == (comp.keys.count(name) + always.count(name) > 0));
+    }
+  }
+}
+
+TEST_CASE("full model: models of different sizes and switches alternate on one thread", "[full][forces]") {
+  // The RHS's geometry and scratch are per thread and resized per call: interleaving two models
+  // must give each the bits it gives alone.
+  const FullModel a = model_with(true, true, true), b = FullModel::from_case(Case{});
+  const State xa = a.initial_state(0.2, 1e-4), xb = b.initial_state(-0.1, 0.0);
+  const State fa = rhs(a, xa), fb = rhs(b, xb);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(rhs(b, xb) == fb);
+    CHECK(rhs(a, xa) == fa);
+    CHECK(a.tensions(xa).size() == a.segment_count());
+  }
+}
+
 TEST_CASE("full model: a segment's slack switch vanishes where the RHS has its kink", "[full][forces]") {
   // Segment j's length is moved through its natural length by sliding node j along it; the
-  // tension P = EA (η − 1)/… switches on at η = 1, so the acceleration of node j is continuous
-  // with a kink of slope EA/(ℓ_e m_j) there, and smooth (second difference ~ 0) elsewhere.
+  // tension P = EA (η − 1) switches on at η = 1, so node j's acceleration relative to M is
+  // continuous with a kink of slope EA/ℓ_e (1/m_j, + 1/m_M for j = 1, whose upper end is M)
+  // there. Away from it the force is linear in s: the second difference is ~0 (the tether's
+  // next segment turns by < 1e-3 rad, whence the 1e-4 tolerance on the kink).
   const FullModel m = model_with(false, false, false);
   const State x0 = m.initial_state(0.0, 0.0);
   for (int j : {1, 3, 7}) {
@@ -108,9 +182,10 @@ TEST_CASE("full model: a segment's slack switch vanishes where the RHS has its k
       return u.dot(dxdt.segment<3>(a));
     };
     const auto second_difference = [&](double s) { return along(s + h) - 2.0 * along(s) + along(s - h); };
-    const double kink = m.parameters().axial_stiffness / m.natural_length(j) / m.node_mass(j) * h;
+    const double inverse_masses = 1.0 / m.node_mass(j) + (j == 1 ? 1.0 / m.node_mass(0) : 0.0);
+    const double kink = m.parameters().axial_stiffness / m.natural_length(j) * inverse_masses * h;
     INFO("segment " << j << ": kink " << kink);
-    CHECK(std::abs(second_difference(root)) == Approx(kink).epsilon(0.05));
+    CHECK(std::abs(second_difference(root)) == Approx(kink).epsilon(1e-4));
     CHECK(std::abs(second_difference(root + 10.0 * h)) < 1e-3 * kink);
     CHECK(std::abs(second_difference(root - 10.0 * h)) < 1e-3 * kink);
   }
@@ -152,7 +227,9 @@ TEST_CASE("full model: the shadow switches vanish where the RHS jumps", "[full][
   // M is slid along its velocity near the shadow's edge (e_sun = +X, the orbit in the XY plane:
   // the cylinder's edge is at |Y| = R_E on the dark side). A segment's heating rate jumps by
   // its solar input where its centre's shadow function vanishes, and M's acceleration by its
-  // plate's pressure where M's does; a jump stays as h → 0, a slope goes with it.
+  // plate's pressure where M's does; a jump stays as h → 0, a slope goes with it. h = 1e-8 m is
+  // 11 ulp of M's 6.4e6 m coordinates, exact here since e_sun = +X; gravity's slope over 2h adds
+  // 0.4% to M's jump (6.8e-10 m/s²), within the 2%.
   const FullModel m = model_with(false, true, true);
   State x0 = m.initial_state(0.0, 0.0);
   const double re = constants::earth_radius, r = m.mother_position(x0).norm();

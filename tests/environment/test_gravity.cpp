@@ -162,3 +162,17 @@ TEST_CASE("J2 node regression of a single satellite matches -1.5 n J2 (R_E/p)^2 
   INFO("max |E - E0| = " << max_energy_error << " J/kg, |E0| = " << std::abs(energy0));
   CHECK(max_energy_error < 1e-8 * std::abs(energy0));
 }
+
+TEST_CASE("point-mass potential difference equals the difference of potentials, without cancellation",
+          "[gravity]") {
+  // Oracle: −μ/|r+ρ| + μ/|r| in long double (64-bit mantissa): its cancellation of up to seven
+  // digits still leaves ~2e-13 relative accuracy for ρ of metres; the kernel must be within 1e-12.
+  const Vec3 r(1.2e6, 6.6e6, -3.0e5);
+  for (const Vec3& rho : {Vec3(0.0, -1e4, 0.0), Vec3(3.0, -2.0, 1.0), Vec3(-5e3, 2e3, 7e2)}) {
+    const long double a = std::sqrt((long double)r.squaredNorm()), b = std::sqrt((long double)(r + rho).squaredNorm());
+    const long double exact = -(long double)mu / b + (long double)mu / a;
+    const double kernel = environment::point_mass_potential_difference(r, rho, mu);
+    INFO("rho = " << rho.transpose());
+    CHECK(std::abs(kernel - (double)exact) <= 1e-12 * std::abs((double)exact));
+  }
+}

@@ -24,9 +24,10 @@
 // partial-pivoting LU.
 //
 // The method needs J exact (it is not a W-method): the order conditions assume it. Where the RHS
-// is continuous but not smooth (a tether segment going slack), the step across the switch has a
-// large error estimate and is rejected until it is small; the error control, not the
-// linearisation, carries the kink (tests/core/test_rosenbrock.cpp).
+// is not smooth (a tether segment going slack: a kink, or a jump when it snaps taut while
+// stretching), the step across the switch has a large error estimate and is rejected until it
+// is small; the error control, not the linearisation, carries the switch
+// (tests/core/test_rosenbrock.cpp).
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SparseCore>

@@ -95,4 +95,12 @@ concept HasStateCheck = System<S> && requires(const S& s, const State& x, double
   { s.check_state(x, t) } -> std::convertible_to<std::string>;
 };
 
+// A non-smooth system may list its switching functions at x: elements with a double `value`
+// whose sign changes where the RHS changes branch (a kink or a jump), so that event-aware
+// code can locate the switches as roots (the full tether model: forces::Switch).
+template <class S>
+concept HasSwitches = System<S> && requires(const S& s, const State& x) {
+  { s.switches(x).front().value } -> std::convertible_to<double>;
+};
+
 }  // namespace tether

@@ -37,6 +37,14 @@ inline Vec3 point_mass_acceleration(const Vec3& r, double mu) noexcept {
 // -μ / r  [m²/s²]
 inline double point_mass_potential(const Vec3& r, double mu) noexcept { return -mu / r.norm(); }
 
+// V(r + ρ) − V(r) of the point mass, −μ (1/|r+ρ| − 1/|r|), without cancellation [m²/s²]:
+// μ (2 r·ρ + |ρ|²) / (|r| |r+ρ| (|r| + |r+ρ|)). For a tether node ρ below M, whose potentials
+// differ in their seventh digit.
+inline double point_mass_potential_difference(const Vec3& r, const Vec3& rho, double mu) noexcept {
+  const double a = r.norm(), b = (r + rho).norm();
+  return mu * (2.0 * r.dot(rho) + rho.squaredNorm()) / (a * b * (a + b));
+}
+
 // J2 perturbing acceleration only (add point_mass_acceleration for the total)  [m/s²].
 inline Vec3 j2_acceleration(const Vec3& r, double mu, double re, double j2, const Vec3& k) noexcept {
   const double r2 = r.squaredNorm();

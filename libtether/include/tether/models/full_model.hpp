@@ -119,9 +119,9 @@ class FullModel {
   // JV = J(x) V for the k columns of V (n × k), in O(n k) without forming J.
   void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
 
-  // The switching functions at x, for event-aware code: every segment's slack (η − 1) and clamp
-  // (P/EA), and with solar pressure or heating the shadow's edge at every segment centre, and
-  // with solar pressure at M and S (forces::Switch). Each changes sign where its force's branch
+  // The switching functions at x, for event-aware code (HasSwitches): every segment's slack
+  // (η − 1) and clamp (P/EA, a switch only where η > 1), and with solar pressure or heating the
+  // shadow's edge at every segment centre, and with solar pressure at M and S (forces::Switch). Each changes sign where its force's branch
   // does: across slack the RHS jumps by the damping term EA α_d ℓ̇/ℓ_e (a kink if ℓ̇ = 0), across
   // clamp it is kinked, across a shadow edge it jumps.
   std::vector<forces::Switch> switches(const State& x) const;
@@ -215,6 +215,6 @@ class FullModel {
 };
 
 static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
-              HasJacobianProduct<FullModel>);
+              HasJacobianProduct<FullModel> && HasSwitches<FullModel>);
 
 }  // namespace tether

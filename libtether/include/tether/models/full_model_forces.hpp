@@ -44,8 +44,10 @@ struct Geometry {
   Eigen::ArrayXd r2, inv_r;             // per node: |r|² [m²], 1/|r| [1/m]
   Eigen::Matrix3Xd d, dv;               // per segment: lower − upper node [m], its rate [m/s]
   Eigen::ArrayXd ell, inv_ell, d_dot_dv;  // per segment: ℓ [m], 1/ℓ [1/m], d·ḋ [m²/s]
-  const double* inv_natural = nullptr;  // per segment: 1/ℓ_e(T) [1/m] (the model's constants without heating)
+  const double* inv_natural = nullptr;  // per segment: 1/ℓ_e(T) [1/m]: the model's constants, or
+                                        //   heated_inv_natural; valid during one call only
   Eigen::ArrayXd natural, heated_inv_natural;  // heating only, per segment: ℓ_e(T) [m], 1/ℓ_e(T) [1/m]
+                                               //   (Heating::expand also sets inv_ell then)
   Eigen::ArrayXd projected, centre2;    // sunlight only, per segment: ℓ|sin β| (0 in shadow) [m], |r_c|² [m²]
 
   int segments() const { return nodes - 1; }
@@ -65,8 +67,9 @@ struct Scratch {
 };
 
 // Derivative blocks of the forces, in absolute coordinates (full_model_jacobian.cpp maps them to
-// the state's layout). Each component fills its own; the model reads a block only when the
-// component that fills it is on.
+// the state's layout and holds their sparsity pattern). Each component fills its own; the model
+// reads a block only when the component that fills it is on. own_position is shared: Gravity
+// sets it, then Drag adds to it (FullModel::linearise calls them in that order).
 struct JacobianBlocks {
   std::vector<Mat3> own_position;  // per node: ∂A_i/∂X_i of gravity and drag [1/s²]
   std::vector<Mat3> own_velocity;  // per node: ∂A_i/∂V_i of drag [1/s]
@@ -84,7 +87,7 @@ struct JacobianBlocks {
 struct Switch {
   enum class Kind {
     slack,           // segment `element`: η − 1 (taut above 0; P jumps by EA α_d ℓ̇/ℓ_e across it)
-    clamp,           // segment `element`: P/EA = (η − 1) + α_d ℓ̇/ℓ_e (pulls above 0; meaningful where η > 1)
+    clamp,           // segment `element`: P/EA = (η − 1) + α_d ℓ̇/ℓ_e (pulls above 0; a switch only where η > 1)
     segment_shadow,  // segment `element`'s centre: solar.hpp shadow_function [m] (lit above 0)
     node_shadow,     // satellite node `element` (0 = M, n + 1 = S): the same [m]
   };
@@ -122,6 +125,9 @@ class Tension {
   Tension(double axial_stiffness, double damping) : EA_(axial_stiffness), alpha_(damping) {}
   // P [N] from ℓ, 1/ℓ, d·ḋ and 1/ℓ_e (divisions are the segment loop's costliest operations).
   double tension(double ell, double inv_ell, double d_dot_dv, double inv_natural) const;
+  // The Kelvin-Voigt law before its switches, P = EA [(η − 1) + α_d ℓ̇/ℓ_e], from the strain
+  // η − 1 and ℓ̇/ℓ_e [1/s].
+  double kelvin_voigt(double strain, double rate) const { return EA_ * (strain + alpha_ * rate); }
   void set_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const;  // writes every node's force
   // stiffness, damping, and with heating (dℓ_e/dT per segment given) thermal.
   void linearise(const Geometry& g, const Eigen::ArrayXd* natural_slope, JacobianBlocks& b) const;
@@ -136,9 +142,9 @@ class Tension {
 // (environment/atmosphere.hpp); S is the satellites' frontal areas and d l_e for a bead.
 class Drag {
  public:
-  static constexpr std::array<std::string_view, 6> keys{"environment.drag",      "satellites.drag_coefficient",
-                                                        "tether.drag_coefficient", "satellites.mother_area",
-                                                        "satellites.sub_area",   "tether.diameter"};
+  static constexpr std::array<std::string_view, 7> keys{
+      "environment.drag",    "satellites.drag_coefficient", "tether.drag_coefficient", "satellites.mother_area",
+      "satellites.sub_area", "tether.diameter",             "orbit.inclination_deg"};  // (the wind's spin axis)
   Drag(const environment::AtmosphereModel& atmosphere, double earth_radius, double earth_rotation,
        const Vec3& spin_axis, Eigen::ArrayXd area, Eigen::ArrayXd coefficient);
   void add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const;
@@ -159,7 +165,6 @@ class Sunlight {
   Sunlight(const Vec3& sun_direction, double earth_radius);
   void measure(Geometry& g) const;  // fills projected and centre2
   void switches(const Geometry& g, std::vector<Switch>& out) const;  // the segment centres' shadow
-  const Vec3& direction() const { return sun_; }
 
  private:
   Vec3 sun_;
@@ -171,9 +176,11 @@ class Sunlight {
 // the lit satellites' plates (solar.hpp).
 class SolarPressure {
  public:
-  static constexpr std::array<std::string_view, 6> keys{"environment.solar_pressure", "satellites.mother_sun_area",
-                                                        "satellites.sub_sun_area",    "satellites.reflectivity",
-                                                        "tether.reflectivity",        "tether.diameter"};
+  static constexpr std::array<std::string_view, 7> keys{
+      "environment.solar_pressure", "satellites.mother_sun_area", "satellites.sub_sun_area", "satellites.reflectivity",
+      "tether.reflectivity",        "tether.diameter",            "orbit.sun_angle_deg"};
+  // e_sun (unit), R_E [m], P_sun [N/m²], α_r of the satellites and the tether [-], d [m],
+  // the sun-facing areas S_M, S_S [m²].
   SolarPressure(const Vec3& sun_direction, double earth_radius, double pressure, double satellite_reflectivity,
                 double tether_reflectivity, double diameter, double mother_area, double sub_area);
   void add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const;
@@ -189,10 +196,13 @@ class SolarPressure {
 // natural lengths' thermal expansion ℓ_e(T) that the tension sees.
 class Heating {
  public:
-  static constexpr std::array<std::string_view, 8> keys{
-      "environment.heating",   "tether.solar_absorptivity",     "tether.ir_absorptivity",
-      "tether.emissivity",     "tether.heat_capacity",          "tether.expansion_coefficient",
-      "tether.reference_temperature", "tether.diameter"};
+  static constexpr std::array<std::string_view, 10> keys{
+      "environment.heating",        "tether.solar_absorptivity",    "tether.ir_absorptivity",
+      "tether.emissivity",          "tether.heat_capacity",         "tether.expansion_coefficient",
+      "tether.reference_temperature", "tether.diameter",            "tether.linear_density",
+      "orbit.sun_angle_deg"};
+  // The thermal parameters, I_s [W/m²], T_e [K], e_sun (unit), R_E [m], the segments' natural
+  // lengths at T_st [m] and ρ [kg/m] (the segment masses ρ ℓ_e,0).
   Heating(const environment::ThermalParameters& thermal, double solar_flux, double earth_temperature,
           const Vec3& sun_direction, double earth_radius, const Eigen::ArrayXd& reference_length,
           double linear_density);
