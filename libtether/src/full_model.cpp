@@ -31,7 +31,7 @@ const FullModel::Parameters& checked(const FullModel::Parameters& p, const FullM
 
 // Per node: M, n beads of ρ l/n, S [kg].
 std::vector<double> node_masses(const FullModel::Parameters& p) {
-  std::vector<double> m(static_cast<std::size_t>(p.beads) + 2, p.linear_density * p.length / p.beads);
+  std::vector<double> m(static_cast<std::size_t>(p.beads) + 2, p.linear_density * (p.length / p.beads));
   m.front() = p.mother_mass;
   m.back() = p.sub_mass;
   return m;
@@ -89,7 +89,7 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
       gravity_(p.mu, p.earth_radius, env.j2, env.j2_coefficient, env.spin_axis),
       tension_(p.axial_stiffness, p.damping),
       drag_(env.atmosphere, p.earth_radius, env.earth_rotation, env.spin_axis,
-            per_node(p.beads, env.mother_area, env.thermal.diameter * p.length / p.beads, env.sub_area),
+            per_node(p.beads, env.mother_area, env.thermal.diameter * (p.length / p.beads), env.sub_area),
             per_node(p.beads, env.satellite_drag_coefficient, env.tether_drag_coefficient, env.satellite_drag_coefficient)),
       sunlight_(env.sun_direction, p.earth_radius),
       solar_pressure_(env.sun_direction, p.earth_radius, env.solar_pressure_constant, env.satellite_reflectivity,
