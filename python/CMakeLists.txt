@@ -39,7 +39,17 @@ if(TETHER_BUILD_TESTS)
   else()
     add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                         "${CMAKE_CURRENT_SOURCE_DIR}/tests")
+    set(tether_python_test_environment "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "TETHER_EXECUTABLE=$<TARGET_FILE:tether>"
+                                       "TETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    # Under AddressSanitizer (the asan preset) the interpreter is not instrumented: the ASan
+    # runtime must be loaded before it, and the interpreter's own allocations are not ours to
+    # report as leaks.
+    if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE tether_libasan
+                      OUTPUT_STRIP_TRAILING_WHITESPACE)
+      list(APPEND tether_python_test_environment "LD_PRELOAD=${tether_libasan}" "ASAN_OPTIONS=detect_leaks=0")
+    endif()
     set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT 900
-      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};TETHER_EXECUTABLE=$<TARGET_FILE:tether>;TETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      ENVIRONMENT "${tether_python_test_environment}")
   endif()
 endif()
