@@ -3,6 +3,7 @@
 # orbit diagram of `tether bifurcation`, the chaos-indicator map of `tether map`. Its
 # headers are installed as tether/sweep/*.hpp.
 add_library(tether_sweep STATIC
+  cli/options.cpp
   sweep/bifurcation_file.cpp
   sweep/checkpoint.cpp
   sweep/driver.cpp

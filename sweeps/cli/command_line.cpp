@@ -163,20 +163,6 @@ std::string read_case_file(const std::string& path) {
   return out;
 }
 
-long long integer_option(const std::string& what, const std::string& text, long long min, long long max) {
-  long long v = 0;
-  if (!parse_integer(text, v) || v < min || v > max)
-    throw UsageError(what + " = " + text + " is not allowed: expected an integer in [" + std::to_string(min) + ", " +
-                     std::to_string(max) + "]");
-  return v;
-}
-
-double real_option(const std::string& what, const std::string& text) {
-  double v = 0.0;
-  if (!parse_real(text, v)) throw UsageError(what + " = " + text + " is not allowed: expected a finite number");
-  return v;
-}
-
 std::string extra_value(const CommandLine& cl, const std::string& name, const std::string& fallback) {
   for (std::size_t i = 0; i + 1 < cl.extra.size(); i += 2)
     if (cl.extra[i] == name) return cl.extra[i + 1];

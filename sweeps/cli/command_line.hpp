@@ -12,14 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "options.hpp"
 #include "tether/case.hpp"
 
 namespace tether::cli {
-
-class UsageError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 struct CommandLine {
   std::string command;
@@ -45,13 +41,6 @@ void print_keys(std::ostream& out, const Case& defaults);
 // The value of an extra flag, or `fallback` when absent ("" for a bare flag present).
 std::string extra_value(const CommandLine& cl, const std::string& name, const std::string& fallback);
 bool has_extra(const CommandLine& cl, const std::string& name);
-
-// A command option's number, through the case keys' parser (tether::parse_integer): the whole
-// text, an integer in [min, max]; otherwise UsageError "<what> = <text> is not allowed:
-// expected an integer in [min, max]".
-long long integer_option(const std::string& what, const std::string& text, long long min, long long max);
-// A real number (tether::parse_real), finite; otherwise UsageError naming `what`.
-double real_option(const std::string& what, const std::string& text);
 
 // The text of a case file, refused (UsageError) when it is not a regular file (a FIFO, a
 // directory: checked before it is read, so that nothing blocks) or holds a NUL byte; a UTF-8

@@ -20,7 +20,7 @@
 #include <mpi.h>
 #endif
 
-#include "../cli/command_line.hpp"
+#include "../cli/options.hpp"
 #include "checkpoint.hpp"
 #include "interrupt.hpp"
 #include "progress.hpp"

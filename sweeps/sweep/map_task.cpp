@@ -9,7 +9,7 @@
 #include <limits>
 #include <numbers>
 
-#include "../cli/command_line.hpp"
+#include "../cli/options.hpp"
 #include "work_columns.hpp"
 #include "tether/analysis/chaos_indicators.hpp"
 #include "tether/analysis/status.hpp"
