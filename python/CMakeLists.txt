@@ -42,12 +42,16 @@ if(TETHER_BUILD_TESTS)
     set(tether_python_test_environment "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "TETHER_EXECUTABLE=$<TARGET_FILE:tether>"
                                        "TETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     # Under AddressSanitizer (the asan preset) the interpreter is not instrumented: the ASan
-    # runtime must be loaded before it, and the interpreter's own allocations are not ours to
-    # report as leaks.
+    # runtime must be loaded before it, with libstdc++ (else ASan finds no __cxa_throw to
+    # intercept and aborts at the module's first C++ exception), and the interpreter's own
+    # allocations are not ours to report as leaks.
     if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
       execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE tether_libasan
                       OUTPUT_STRIP_TRAILING_WHITESPACE)
-      list(APPEND tether_python_test_environment "LD_PRELOAD=${tether_libasan}" "ASAN_OPTIONS=detect_leaks=0")
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE tether_libstdcxx
+                      OUTPUT_STRIP_TRAILING_WHITESPACE)
+      list(APPEND tether_python_test_environment "LD_PRELOAD=${tether_libasan}:${tether_libstdcxx}"
+                                                 "ASAN_OPTIONS=detect_leaks=0")
     endif()
     set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT 900
       ENVIRONMENT "${tether_python_test_environment}")

@@ -1,9 +1,14 @@
 # The installed package as a third party meets it: `cmake --install` into a fresh prefix,
 # examples/ configured against it with CMAKE_PREFIX_PATH, built and run (run_examples.cmake).
 # About a minute on 2 cores, mostly compiling the two examples.
+# A sanitizer build installs instrumented libraries, which its users must link with the same
+# -fsanitize flags: the examples get them too.
+string(REGEX MATCHALL "-fsanitize=[^ ]+" tether_sanitizer_flags "${CMAKE_CXX_FLAGS}")
+string(REPLACE ";" " " tether_sanitizer_flags "${tether_sanitizer_flags}")
 add_test(NAME install_examples
          COMMAND ${CMAKE_COMMAND}
                  -DTETHER_BUILD_DIR=${PROJECT_BINARY_DIR}
+                 "-DSANITIZER_FLAGS=${tether_sanitizer_flags}"
                  -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
                  -DGENERATOR=${CMAKE_GENERATOR}

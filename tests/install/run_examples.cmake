@@ -1,4 +1,4 @@
-# cmake -DTETHER_BUILD_DIR=... -DEXAMPLES_DIR=... -DWORK_DIR=... -DGENERATOR=... -P run_examples.cmake
+# cmake -DTETHER_BUILD_DIR=... -DEXAMPLES_DIR=... -DWORK_DIR=... -DGENERATOR=... [-DSANITIZER_FLAGS=...] -P run_examples.cmake
 # Installs tether into WORK_DIR/prefix, builds examples/ against it and checks what they print.
 include(${CMAKE_CURRENT_LIST_DIR}/common.cmake)
 
@@ -12,8 +12,12 @@ foreach(f lib/cmake/tether/tetherConfig.cmake lib/cmake/tether/tetherConfigVersi
   endif()
 endforeach()
 
+set(example_flags)
+if(SANITIZER_FLAGS)  # the installed libraries are instrumented: link the examples alike
+  set(example_flags "-DCMAKE_CXX_FLAGS=${SANITIZER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZER_FLAGS}")
+endif()
 run(${CMAKE_COMMAND} -S ${EXAMPLES_DIR} -B ${WORK_DIR}/build -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release
-    -DCMAKE_PREFIX_PATH=${prefix})
+    -DCMAKE_PREFIX_PATH=${prefix} ${example_flags})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j 2)
 
 run(${WORK_DIR}/build/lorenz_lyapunov)

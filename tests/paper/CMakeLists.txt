@@ -7,8 +7,11 @@ add_test(NAME reproduce_paper_quick
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME reproduce_paper_outputs
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduction.py ${quick_out})
-set_tests_properties(reproduce_paper_quick PROPERTIES LABELS fast FIXTURES_SETUP paper_quick TIMEOUT 900)
-set_tests_properties(reproduce_paper_outputs PROPERTIES LABELS fast FIXTURES_REQUIRED paper_quick)
+# Label "reproduction" (with the atlas below): end-to-end runs of dozens of full-model integrations,
+# which the asan-full preset leaves out, since the sanitizers make the full model 10-20× slower
+# (one two-orbit simulate took over 4 min there) and the units they drive are tested there alone.
+set_tests_properties(reproduce_paper_quick PROPERTIES LABELS "fast;reproduction" FIXTURES_SETUP paper_quick TIMEOUT 900)
+set_tests_properties(reproduce_paper_outputs PROPERTIES LABELS "fast;reproduction" FIXTURES_REQUIRED paper_quick)
 
 # The full run, every case at the paper's length (92 s on 2 cores when results/REPRODUCTION.md
 # was last generated): the slow validation test (ctest --preset release-slow, scripts/test --slow).
@@ -30,5 +33,5 @@ add_test(NAME atlas_quick
                  ${PROJECT_SOURCE_DIR}/scripts/atlas --quick
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME atlas_quick_outputs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_atlas.py ${atlas_out})
-set_tests_properties(atlas_quick PROPERTIES LABELS fast FIXTURES_SETUP atlas_quick TIMEOUT 600)
-set_tests_properties(atlas_quick_outputs PROPERTIES LABELS fast FIXTURES_REQUIRED atlas_quick)
+set_tests_properties(atlas_quick PROPERTIES LABELS "fast;reproduction" FIXTURES_SETUP atlas_quick TIMEOUT 600)
+set_tests_properties(atlas_quick_outputs PROPERTIES LABELS "fast;reproduction" FIXTURES_REQUIRED atlas_quick)
