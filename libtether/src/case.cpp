@@ -174,6 +174,10 @@ std::vector<KeySpec> build_keys() {
              &C::integrator, &C::Integrator::stepper, {"dopri5", "dop853", "rkf78", "rodas"}),
       integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
               &C::integrator, &C::Integrator::max_steps, 1, 2e9),
+      real("integrator", "tangent_tolerance", "-",
+           "error tolerance (atol = rtol) of the tangent vectors of lyapunov, map and periodic orbits; 0 means "
+           "integrator.atol and rtol",
+           &C::integrator, &C::Integrator::tangent_tolerance, 0, 1e-2),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
       boolean("output", "full_state", "also write the full state vector at every sample", &C::output,

@@ -1,6 +1,7 @@
 // The steppers' orders of accuracy (and DOP853's dense output's), measured against the
 // closed-form Kepler orbit, and the error measure of their step-size control against Odeint's own.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -269,6 +270,36 @@ TEST_CASE("ErrorChecker gives Odeint's default error measure bit for bit", "[int
       State scratch = err;  // Odeint's checker overwrites its error argument
       CHECK(ours.error(algebra, x, dxdt, err, dt) == reference.error(algebra, x, dxdt, scratch, dt));
     }
+  }
+}
+
+TEST_CASE("ErrorChecker: the tangent tolerance measures the trailing components on their own", "[integrator]") {
+  // Oracle: Odeint's default checker on each part, at its own tolerances; the measure is
+  // their maximum. Without a tangent tolerance the offset changes nothing.
+  namespace odeint = boost::numeric::odeint;
+  using Reference = odeint::default_error_checker<double, odeint::vector_space_algebra, odeint::default_operations>;
+  IntegratorSettings s;
+  s.atol = 1e-9;
+  s.rtol = 1e-7;
+  s.tangent_offset = 4;
+  const ErrorChecker same(s);
+  s.tangent_tolerance = 1e-5;
+  const ErrorChecker split(s);
+  s.tangent_offset = 0;  // not a tangent flow: the tolerance does not apply
+  const ErrorChecker untouched(s);
+  const Reference head(1e-9, 1e-7), tail(1e-5, 1e-5);
+  odeint::vector_space_algebra algebra;
+  std::srand(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const State x = State::Random(9) * 1e3, dxdt = State::Random(9), err = State::Random(9) * 1e-6;
+    const double dt = 0.37;
+    State e_head = err.head(4), e_tail = err.tail(5), e_all = err;
+    const State x_head = x.head(4), x_tail = x.tail(5), f_head = dxdt.head(4), f_tail = dxdt.tail(5);
+    const double expected = std::max(head.error(algebra, x_head, f_head, e_head, dt),
+                                     tail.error(algebra, x_tail, f_tail, e_tail, dt));
+    CHECK(split.error(algebra, x, dxdt, err, dt) == expected);
+    CHECK(same.error(algebra, x, dxdt, err, dt) == head.error(algebra, x, dxdt, e_all, dt));
+    CHECK(untouched.error(algebra, x, dxdt, err, dt) == same.error(algebra, x, dxdt, err, dt));
   }
 }
 

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "tether/analysis/chaos_indicators.hpp"
@@ -41,7 +42,8 @@ double mean_trace(const FullModel& m, const State& x0, double duration, double d
 TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouville)", "[full][lyapunov]") {
   // Ideal model: every segment stays taut, so tr J = −Σ_j (EA α_d/ℓ_e,j)(1/m_{j−1} + 1/m_j), a
   // constant of the damping alone. With drag and heating on, tr J varies along the orbit and
-  // its average is taken numerically.
+  // its average is taken numerically. Each with the tangent columns at the trajectory's
+  // tolerance and at a looser integrator.tangent_tolerance, which must cost fewer steps.
   for (const bool environment : {false, true}) {
     Case c;
     c.initial.pitch_rate = 5e-5;
@@ -52,9 +54,6 @@ TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouv
     o.count = 0;  // all 132 (153 with heating)
     o.total_time = 200.0;
     o.renormalisation_interval = 5.0;  // exp((λ1 − λn) τ) = e^20: the columns stay independent
-    const LyapunovResult r = lyapunov_spectrum(m, x0, 0.0, settings(1e-10), o);
-    REQUIRE(r.status == Status::ok);
-    REQUIRE(r.exponents.size() == m.dimension());
     double expected = 0.0;
     if (!environment) {
       const FullModel::Parameters& p = m.parameters();
@@ -63,12 +62,23 @@ TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouv
     } else {
       expected = mean_trace(m, x0, o.total_time, 0.5, settings(1e-10));  // tr J varies on the orbit's time scale
     }
-    const double sum = r.exponents.sum();
-    INFO("environment " << environment << ": Σλ = " << sum << " 1/s, ⟨tr J⟩ = " << expected << " 1/s");
-    // Σ ln R_jj = ln |det Φ| exactly, so the difference is integration error of the tangent
-    // flow: at the stability-limited step (h|λ| ≈ 0.8 for the stiffest damped axial modes) the
-    // Dormand-Prince amplification factor differs from e^(hλ) by ~1e-4 relative per step.
-    CHECK(std::abs(sum - expected) <= 1e-3 * std::abs(expected));
+    std::int64_t calls_at_trajectory_tolerance = 0;
+    for (const double tangent_tolerance : {0.0, 1e-8}) {
+      IntegratorSettings s = settings(1e-10);
+      s.tangent_tolerance = tangent_tolerance;
+      const LyapunovResult r = lyapunov_spectrum(m, x0, 0.0, s, o);
+      REQUIRE(r.status == Status::ok);
+      REQUIRE(r.exponents.size() == m.dimension());
+      const double sum = r.exponents.sum();
+      INFO("environment " << environment << ", tangent tolerance " << tangent_tolerance << ": Σλ = " << sum
+                          << " 1/s, ⟨tr J⟩ = " << expected << " 1/s, " << r.work.rhs_calls << " RHS calls");
+      // Σ ln R_jj = ln |det Φ| exactly, so the difference is integration error of the tangent
+      // flow: at the stability-limited step (h|λ| ≈ 0.8 for the stiffest damped axial modes) the
+      // Dormand-Prince amplification factor differs from e^(hλ) by ~1e-4 relative per step.
+      CHECK(std::abs(sum - expected) <= 1e-3 * std::abs(expected));
+      if (tangent_tolerance == 0.0) calls_at_trajectory_tolerance = r.work.rhs_calls;
+      else CHECK(r.work.rhs_calls < calls_at_trajectory_tolerance);
+    }
   }
 }
 

@@ -75,6 +75,7 @@ struct Case {
     double max_step = 0.0;  // [s], 0 = unbounded
     std::string stepper = "dopri5";
     int max_steps = 100000000;  // step budget of one integration
+    double tangent_tolerance = 0.0;  // of the variational equations' tangent vectors; 0 = atol and rtol
   } integrator;
   struct Output {
     double duration = 10980.0;  // [s], two orbits at 350 km

@@ -53,6 +53,12 @@ struct IntegratorSettings {
   double initial_step = 1e-2;  // first trial step [s]
   StepperKind stepper = StepperKind::dopri5;
   long max_steps = 100000000;  // step budget of one integration (from initialize() on)
+  // The components from index tangent_offset on (the tangent columns of the variational
+  // equations, set by analysis/tangent.hpp's tangent_settings) are measured against
+  // tangent_tolerance, as both atol and rtol, when both are > 0; otherwise against atol and
+  // rtol like the rest (every integration that is not of a tangent flow).
+  double tangent_tolerance = 0.0;
+  long tangent_offset = 0;
 };
 
 class IntegrationError : public std::runtime_error {
@@ -87,7 +93,8 @@ inline double max_step_or_inf(const IntegratorSettings& s) {
 // Odeint's default error check, max_i |err_i| / (atol + rtol (|x_i| + |dt| |dx_i/dt|)), with
 // the same operations in the same order (hence the same bits) on Eigen arrays. Odeint's
 // generic version copies three state vectors per step (its get_unit_value returns by value):
-// three heap allocations per step, 10% of a reduced-model sweep.
+// three heap allocations per step, 10% of a reduced-model sweep. With the settings' tangent
+// tolerance the components from tangent_offset on use it for atol and rtol.
 class ErrorChecker {
  public:
   using value_type = double;
@@ -95,15 +102,33 @@ class ErrorChecker {
   using operations_type = odeint::default_operations;
 
   ErrorChecker(double atol, double rtol) : atol_(atol), rtol_(rtol) {}
+  explicit ErrorChecker(const IntegratorSettings& s) : atol_(s.atol), rtol_(s.rtol) {
+    if (s.tangent_tolerance > 0.0 && s.tangent_offset > 0) {
+      split_ = s.tangent_offset;
+      tangent_tol_ = s.tangent_tolerance;
+    }
+  }
   template <class Algebra>
   double error(Algebra&, const State& x_old, const State& dxdt_old, const State& x_err, double dt) const {
     const double abs_dt = std::abs(dt);
-    return (x_err.array().abs() / (atol_ + rtol_ * (x_old.array().abs() + abs_dt * dxdt_old.array().abs())))
-        .maxCoeff();
+    const Eigen::Index head = std::min<Eigen::Index>(split_, x_err.size()), tail = x_err.size() - head;
+    double e = measure(x_old.head(head), dxdt_old.head(head), x_err.head(head), abs_dt, atol_, rtol_);
+    if (tail > 0) {
+      e = std::max(e, measure(x_old.tail(tail), dxdt_old.tail(tail), x_err.tail(tail), abs_dt, tangent_tol_,
+                              tangent_tol_));
+    }
+    return e;
   }
 
  private:
+  template <class V>
+  static double measure(const V& x_old, const V& dxdt_old, const V& x_err, double abs_dt, double atol, double rtol) {
+    return (x_err.array().abs() / (atol + rtol * (x_old.array().abs() + abs_dt * dxdt_old.array().abs())))
+        .maxCoeff();
+  }
   double atol_, rtol_;
+  Eigen::Index split_ = std::numeric_limits<Eigen::Index>::max();
+  double tangent_tol_ = 0.0;
 };
 
 // Step-size control: Gustafsson's PI controller (Gustafsson, ACM TOMS 17, 1991; Hairer &
@@ -160,7 +185,7 @@ using Controlled = odeint::controlled_runge_kutta<Stepper, ErrorChecker, PiStepA
 
 template <class Stepper>
 Controlled<Stepper> make_controlled(const IntegratorSettings& s) {
-  return Controlled<Stepper>(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
+  return Controlled<Stepper>(ErrorChecker(s), PiStepAdjuster(max_step_or_inf(s)));
 }
 
 // The dense-output steppers. Each is an Odeint dense-output stepper (initialize, do_step,
@@ -230,7 +255,7 @@ struct DenseDop853 : Dop853Dense<ErrorChecker, PiStepAdjuster> {
   using Dop853Dense::Dop853Dense;
   static constexpr StepperKind kind = StepperKind::dop853;
   static DenseDop853 make(const IntegratorSettings& s) {
-    return DenseDop853(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
+    return DenseDop853(ErrorChecker(s), PiStepAdjuster(max_step_or_inf(s)));
   }
 };
 
@@ -239,7 +264,7 @@ struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
   using Rodas<S, ErrorChecker, PiStepAdjuster>::Rodas;
   static constexpr StepperKind kind = StepperKind::rodas;
   static DenseRodas make(const IntegratorSettings& s) {
-    return DenseRodas(ErrorChecker(s.atol, s.rtol), PiStepAdjuster(max_step_or_inf(s)));
+    return DenseRodas(ErrorChecker(s), PiStepAdjuster(max_step_or_inf(s)));
   }
 };
 
@@ -468,7 +493,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
   const double max_dt = max_step_or_inf(settings);
   PiStepAdjuster adjuster(max_dt);
   odeint::controlled_runge_kutta<Rkf78, ErrorChecker, std::reference_wrapper<PiStepAdjuster>> controlled(
-      ErrorChecker(settings.atol, settings.rtol), std::ref(adjuster));
+      ErrorChecker(settings), std::ref(adjuster));
   double t = t0;
   if (!observe(t, static_cast<const State&>(x))) return x;
   double h = settings.initial_step;  // carried across output intervals: the controller's last step

@@ -45,6 +45,10 @@
 // - jacobian_product(x, t, V, JV) (HasJacobianProduct): JV = ∂f/∂x V for an n×k block V
 //   without forming J; JV arrives sized n×k. The tangent flow prefers it to jacobian, so a
 //   large sparse system (the full model: O(n k)) pays only for the directions it carries.
+// - transposed_jacobian_product(x, t, Vᵀ, (JV)ᵀ) (HasTransposedJacobianProduct): the same on
+//   k×n blocks, each state component's k values contiguous. The tangent flow then keeps Qᵀ in
+//   its state (analysis/tangent.hpp), so a system whose product works across the directions
+//   (the full model's block products) needs no transposes per call.
 // - section(x, t) -> double (HasSection): the overloads that take no section argument
 //   (poincare_section, orbit_diagram, periodic_orbit, continue_periodic_orbit) use its
 //   upward zero crossings, refined by Brent's method on the dense output. It must be smooth
@@ -80,6 +84,12 @@ template <class S>
 concept HasJacobianProduct = System<S> && requires(const S& s, const State& x, double t, const Matrix& v,
                                                    Eigen::Map<Matrix> jv) {
   s.jacobian_product(x, t, v, jv);
+};
+
+template <class S>
+concept HasTransposedJacobianProduct = System<S> && requires(const S& s, const State& x, double t,
+                                                             Eigen::Map<const Matrix> vt, Eigen::Map<Matrix> jvt) {
+  s.transposed_jacobian_product(x, t, vt, jvt);
 };
 
 template <class S>

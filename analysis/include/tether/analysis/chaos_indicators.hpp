@@ -95,9 +95,9 @@ class MegnoSystem {
   void operator()(const State& y, State& dydt, double t) const {
     dydt.resize(m_ + 2);
     tangent_.evaluate(y.head(m_), dydt.head(m_), t);
-    const auto delta = y.segment(n_, n_);
+    const auto delta = tangent_.vector(y.data(), 0);
     const double s = t - t_start_;
-    dydt[m_] = s * delta.dot(dydt.segment(n_, n_)) / delta.squaredNorm();
+    dydt[m_] = s * delta.dot(tangent_.vector(dydt.data(), 0)) / delta.squaredNorm();
     dydt[m_ + 1] = s > 0.0 ? 2.0 * y[m_] / s : 0.0;
   }
 
@@ -127,7 +127,7 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
   const TangentSystem<S>& tangent = megno.tangent();
   const Eigen::Index k = tangent.tangent_count();
   const Eigen::Index m = tangent.dimension();
-  DenseIntegrator<detail::MegnoSystem<S>> integrator(megno, settings);
+  DenseIntegrator<detail::MegnoSystem<S>> integrator(megno, tangent_settings(settings, n));
   State y = State::Zero(m + 2);
   y.head(m) = tangent.pack(x, detail::generic_orthonormal(n, k));
 
@@ -157,24 +157,23 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
         }
       }
       integrator.state_at(t_end, y);
-      auto vectors = Eigen::Map<Matrix>(y.data() + n, n, k);
-      const double norm = vectors.col(0).norm();
-      if (!(norm > 0.0) || !std::isfinite(norm) || !(vectors.col(k - 1).norm() > 0.0) ||
-          !std::isfinite(vectors.col(k - 1).norm())) {
+      auto first = tangent.vector(y.data(), 0), last = tangent.vector(y.data(), k - 1);
+      const double norm = first.norm();
+      if (!(norm > 0.0) || !std::isfinite(norm) || !(last.norm() > 0.0) || !std::isfinite(last.norm())) {
         result.status = Status::not_converged;
         result.message = "a tangent vector's length became " + detail::number(norm) + " at t = " +
                          detail::number(t_end) + "; shorten renormalisation_interval";
         break;
       }
       log_growth += std::log(norm);
-      vectors.colwise().normalize();
+      for (Eigen::Index c = 0; c < k; ++c) tangent.vector(y.data(), c).normalize();
       fli = std::max(fli, log_growth);
       const double elapsed = t_end - t_start;
       result.megno_instant = 2.0 * y[m] / elapsed;
       result.megno = y[m + 1] / elapsed;
       result.fli = fli;
       result.lyapunov = log_growth / elapsed;
-      if (k == 2) result.sali = std::min((vectors.col(0) + vectors.col(1)).norm(), (vectors.col(0) - vectors.col(1)).norm());
+      if (k == 2) result.sali = std::min((first + last).norm(), (first - last).norm());
       result.blocks = b + 1;
       t = t_end;
       if (result.blocks % options.history_stride == 0 || result.blocks == blocks) {

@@ -317,7 +317,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
   if (!detail::run_transient(sys, x, t, options.transient_time, settings, result, options.progress)) return result;
 
   const TangentSystem<S> tangent(sys, k, options.fd_scale);
-  DenseIntegrator<TangentSystem<S>> integrator(tangent, settings);
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, n));
   State y = tangent.pack(x, detail::generic_orthonormal(n, k));
   detail::BlockRecorder recorder(blocks, k, tau, options.history_stride);
   detail::run_blocks(integrator, y, t, blocks, tau, n, k, recorder, options.progress, result,
@@ -336,7 +336,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
                          if (r < 0.0) q.col(j) = -q.col(j);  // sign fix: diag R > 0, so Q varies continuously
                          log_growth[j] = std::log(std::abs(r));
                        }
-                       y_end.tail(n * k) = Eigen::Map<const State>(q.data(), n * k);
+                       tangent.set_tangent_part(y_end, q);
                        return true;
                      });
   recorder.finish(result, options.tolerance);

@@ -5,23 +5,29 @@
 //     y = [x; vec(Q)],   x ∈ R^n,  Q ∈ R^(n×k) (column-major),
 //     x' = f(x, t),      Q' = J(x, t) Q,
 //
-// with J Q from, in this order: the system's own product (HasJacobianProduct: the full tether
-// model's exact sparse J applied in O(n k)); its analytic jacobian (HasJacobian, a dense
-// product); or, column by column, the central directional difference of jacobian.hpp (2k RHS
-// calls per evaluation), only for systems with neither. If the system has a section, the
-// wrapper forwards it on x, so that Poincaré machinery can run on the tangent flow too.
+// with J Q from, in this order: the system's own product on transposed blocks
+// (HasTransposedJacobianProduct: the full tether model's exact sparse J applied in O(n k),
+// across the directions), then y = [x; vec(Qᵀ)] instead, each component's k values
+// contiguous; its own product (HasJacobianProduct); its analytic jacobian (HasJacobian, a
+// dense product); or, column by column, the central directional difference of jacobian.hpp
+// (2k RHS calls per evaluation), only for systems with neither. pack, tangent_part and
+// vector hide the layout. If the system has a section, the wrapper forwards it on x, so that
+// Poincaré machinery can run on the tangent flow too.
 //
-// Step-size control sees every component of y, the tangent columns included: the integrator
-// keeps Q as accurate as x, per component atol + rtol (|Q_ij| + h |Q'_ij|). For the full tether
-// model at rtol = atol = 1e-10 that costs 4.8× (k = 2) to 5.2× (k = n) the flow's steps
-// (`tether bench`; results/BENCHMARKS.md): the damped axial modes, which the trajectory leaves
-// at rest and so steps over at its stability limit, are excited in Q and must be resolved
-// there. Error control on x alone was measured and rejected: it keeps the flow's steps, but it
-// put the fastest exponents at −4.25 instead of −4.00 1/s, and at a fixed point (x' = 0) it lets
-// the step grow without bound while Q still evolves. With an exact J the tangent equations are
-// as smooth as the flow's own variational equations; the finite-difference tangent, whose
-// O(ε^(2/3)) noise the embedded error estimate differences, made the step collapse 10⁴-fold,
-// which is why the full model now always uses its exact product.
+// Step-size control sees every component of y, the tangent columns included: by default the
+// integrator keeps Q as accurate as x, per component atol + rtol (|Q_ij| + h |Q'_ij|), and with
+// integrator.tangent_tolerance (tangent_settings below) at that tolerance instead. For the
+// full tether model at rtol = atol = 1e-10 the default costs 4.8× (k = 2) to 5.2× (k = n) the
+// flow's steps (`tether bench`; results/BENCHMARKS.md): the damped axial modes, which the
+// trajectory leaves at rest and so steps over at its stability limit, are excited in Q and
+// must be resolved there. A tangent tolerance of 1e-8 takes 2.5× fewer steps and moves the
+// 132 exponents by at most 2.4e-5 of themselves (BENCHMARKS.md). Error control on x alone
+// was measured and rejected: it keeps the flow's steps, but it put the fastest exponents at
+// −4.25 instead of −4.00 1/s, and at a fixed point (x' = 0) it lets the step grow without
+// bound while Q still evolves. With an exact J the tangent equations are as smooth as the
+// flow's own variational equations; the finite-difference tangent, whose O(ε^(2/3)) noise the
+// embedded error estimate differences, made the step collapse 10⁴-fold, which is why the full
+// model always uses its exact product.
 //
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is
@@ -33,9 +39,17 @@
 #include <string>
 
 #include "tether/analysis/jacobian.hpp"
+#include "tether/integrator.hpp"
 #include "tether/system.hpp"
 
 namespace tether::analysis {
+
+// The settings that integrate a TangentSystem of an n-dimensional system: its tangent
+// columns, the components from n on, get settings.tangent_tolerance when it is set.
+inline IntegratorSettings tangent_settings(IntegratorSettings settings, Eigen::Index n) {
+  settings.tangent_offset = static_cast<long>(n);
+  return settings;
+}
 
 template <System S>
 class TangentSystem {
@@ -70,9 +84,12 @@ class TangentSystem {
     x_ = y.head(n_);
     system_(x_, f_, t);
     dydt.head(n_) = f_;
-    const Eigen::Map<const Matrix> q(y.data() + n_, n_, k_);
-    Eigen::Map<Matrix> dq(dydt.data() + n_, n_, k_);
-    if constexpr (HasJacobianProduct<S>) {
+    // Q (n × k), or Qᵀ (k × n) in the transposed layout
+    const Eigen::Map<const Matrix> q(y.data() + n_, transposed ? k_ : n_, transposed ? n_ : k_);
+    Eigen::Map<Matrix> dq(dydt.data() + n_, q.rows(), q.cols());
+    if constexpr (transposed) {
+      system_.transposed_jacobian_product(x_, t, q, dq);
+    } else if constexpr (HasJacobianProduct<S>) {
       system_.jacobian_product(x_, t, q, dq);
     } else if constexpr (HasJacobian<S>) {
       j_ = system_.jacobian(x_, t);
@@ -93,15 +110,36 @@ class TangentSystem {
     return system_.section(x_, t);
   }
 
-  // y = [x; vec(Q)]
+  // y from x and Q (n × k), and back; Q is stored transposed for HasTransposedJacobianProduct.
+  static constexpr bool transposed = HasTransposedJacobianProduct<S>;
   State pack(const State& x, const Matrix& q) const {
     State y(dimension());
     y.head(n_) = x;
-    Eigen::Map<Matrix>(y.data() + n_, n_, k_) = q;
+    set_tangent_part(y, q);
     return y;
   }
+  void set_tangent_part(State& y, const Matrix& q) const {
+    if constexpr (transposed) Eigen::Map<Matrix>(y.data() + n_, k_, n_) = q.transpose();
+    else Eigen::Map<Matrix>(y.data() + n_, n_, k_) = q;
+  }
   State state_part(const State& y) const { return y.head(n_); }
-  Matrix tangent_part(const State& y) const { return Eigen::Map<const Matrix>(y.data() + n_, n_, k_); }
+  Matrix tangent_part(const State& y) const {
+    if constexpr (transposed) return Eigen::Map<const Matrix>(y.data() + n_, k_, n_).transpose();
+    else return Eigen::Map<const Matrix>(y.data() + n_, n_, k_);
+  }
+  // Tangent vector c of y, or of dy/dt, in place: contiguous, or strided by k in the
+  // transposed layout.
+  auto vector(double* y, Eigen::Index c) const {
+    if constexpr (transposed) return Eigen::Map<State, 0, Eigen::InnerStride<>>(y + n_ + c, n_, Eigen::InnerStride<>(k_));
+    else return Eigen::Map<State>(y + n_ + c * n_, n_);
+  }
+  auto vector(const double* y, Eigen::Index c) const {
+    if constexpr (transposed) {
+      return Eigen::Map<const State, 0, Eigen::InnerStride<>>(y + n_ + c, n_, Eigen::InnerStride<>(k_));
+    } else {
+      return Eigen::Map<const State>(y + n_ + c * n_, n_);
+    }
+  }
 
  private:
   S system_;
