@@ -32,14 +32,13 @@ void FullModel::linearise(const State& x, JacobianBlocks& b) const {
 // directions when K is large (3-4× faster than 3 × K blocks for K = n), and is fixed-size code
 // for K = 1.
 template <int K>
-void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
-                                 Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const {
+void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const Eigen::Matrix<double, K, Eigen::Dynamic>>& vt,
+                                 Eigen::Ref<Eigen::Matrix<double, K, Eigen::Dynamic>> jt) const {
   const int N = node_count(), S = N - 1;
   const Eigen::Index vel = velocity_index(0), temp = 6 * N;
   thread_local Eigen::Matrix<double, K, Eigen::Dynamic> da;  // δAᵀ, 3 columns per node [m/s²]
   Eigen::Matrix<double, K, 3> dx(vt.rows(), 3), dd(vt.rows(), 3), df(vt.rows(), 3);
   da.resize(vt.rows(), 3 * N);
-  jt.resize(vt.rows(), vt.cols());
   const auto position = [&](int i) { return vt.template middleCols<3>(position_index(i)); };
   const auto velocity = [&](int i) { return vt.template middleCols<3>(velocity_index(i)); };
   for (int i = 0; i < N; ++i) {  // δA_i = ∂A_i/∂X_i δX_i + ∂A_i/∂V_i δV_i, δX_i = δr_M + δρ_i
@@ -80,21 +79,31 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Matrix<do
     jt.template middleCols<3>(velocity_index(i)) = da.template middleCols<3>(3 * i) - da.template leftCols<3>();
 }
 
-// jv = J v: a few directions one at a time (fixed-size code), many at once.
-void FullModel::apply(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const {
-  constexpr Eigen::Index one_at_a_time = 8;
-  if (v.cols() <= one_at_a_time) {
-    thread_local Eigen::RowVectorXd vt, jt;
-    for (Eigen::Index c = 0; c < v.cols(); ++c) {
-      vt = v.col(c).transpose();
-      apply_transposed<1>(l, vt, jt);
-      jv.col(c) = jt.transpose();
+// A few directions one at a time (fixed-size code, each gathered into a contiguous row), many
+// at once on the transposed block itself.
+constexpr Eigen::Index one_at_a_time = 8;
+
+void FullModel::apply_to_transposed(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& vt,
+                                    Eigen::Ref<Matrix> jvt) const {
+  if (vt.rows() <= one_at_a_time) {
+    thread_local Eigen::RowVectorXd row, product;
+    product.resize(vt.cols());
+    for (Eigen::Index c = 0; c < vt.rows(); ++c) {
+      row = vt.row(c);
+      apply_transposed<1>(l, row, product);
+      jvt.row(c) = product;
     }
     return;
   }
+  apply_transposed<Eigen::Dynamic>(l, vt, jvt);
+}
+
+// jv = J v through the transposed product.
+void FullModel::apply(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const {
   thread_local Matrix vt, jt;
   vt = v.transpose();
-  apply_transposed<Eigen::Dynamic>(l, vt, jt);
+  jt.resize(vt.rows(), vt.cols());
+  apply_to_transposed(l, vt, jt);
   jv = jt.transpose();
 }
 
@@ -103,6 +112,13 @@ void FullModel::jacobian_product(const State& x, double, const Eigen::Ref<const 
   thread_local JacobianBlocks l;
   linearise(x, l);
   apply(l, v, jv);
+}
+
+void FullModel::transposed_jacobian_product(const State& x, double, const Eigen::Ref<const Matrix>& vt,
+                                            Eigen::Ref<Matrix> jvt) const {
+  thread_local JacobianBlocks l;
+  linearise(x, l);
+  apply_to_transposed(l, vt, jvt);
 }
 
 FullModel::SparseMatrix FullModel::build_jacobian_pattern() const {

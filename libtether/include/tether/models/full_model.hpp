@@ -118,6 +118,11 @@ class FullModel {
   const SparseMatrix& jacobian_pattern() const { return pattern_; }
   // JV = J(x) V for the k columns of V (n × k), in O(n k) without forming J.
   void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+  // The same on transposed blocks, (J V)ᵀ from Vᵀ (k × n), the layout TangentSystem keeps
+  // (HasTransposedJacobianProduct): the block products run across the k directions with no
+  // transposes per call.
+  void transposed_jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& vt,
+                                   Eigen::Ref<Matrix> jvt) const;
 
   // The switching functions at x, for event-aware code (HasSwitches): every segment's slack
   // (η − 1) and clamp (P/EA, a switch only where η > 1), and with solar pressure or heating the
@@ -186,9 +191,11 @@ class FullModel {
   void measure(const State& x, forces::Geometry& g) const;  // the shared geometry pass
   void linearise(const State& x, forces::JacobianBlocks& b) const;
   void apply(const forces::JacobianBlocks& b, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
+  void apply_to_transposed(const forces::JacobianBlocks& b, const Eigen::Ref<const Matrix>& vt,
+                           Eigen::Ref<Matrix> jvt) const;
   template <int K>
-  void apply_transposed(const forces::JacobianBlocks& b, const Eigen::Matrix<double, K, Eigen::Dynamic>& vt,
-                        Eigen::Matrix<double, K, Eigen::Dynamic>& jt) const;
+  void apply_transposed(const forces::JacobianBlocks& b, const Eigen::Ref<const Eigen::Matrix<double, K, Eigen::Dynamic>>& vt,
+                        Eigen::Ref<Eigen::Matrix<double, K, Eigen::Dynamic>> jt) const;
   void solve_equilibrium();
   SparseMatrix build_jacobian_pattern() const;
   void colour_jacobian_columns();
@@ -215,6 +222,7 @@ class FullModel {
 };
 
 static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
-              HasJacobianProduct<FullModel> && HasSwitches<FullModel>);
+              HasJacobianProduct<FullModel> &&
+              HasTransposedJacobianProduct<FullModel> && HasSwitches<FullModel>);
 
 }  // namespace tether
