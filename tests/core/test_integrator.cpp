@@ -145,6 +145,40 @@ TEST_CASE("DOP853's dense output has order 7", "[integrator][convergence]") {
   }
 }
 
+TEST_CASE("DOP853 pays for its dense output only on the steps it interpolates", "[integrator]") {
+  // Oracle: the call count of the method, 1 (the first stage) + 11 per trial + 1 per accepted
+  // step, and 3 more (stages 14-16) per interpolated step; and the steps themselves do not
+  // depend on which are interpolated: the same bits at the end either way.
+  struct Counted {
+    long* calls;
+    void operator()(const State& x, State& dxdt, double t) const {
+      ++*calls;
+      Kepler2D{}(x, dxdt, t);
+    }
+  };
+  State end[2];
+  for (const bool interpolate : {false, true}) {
+    long calls = 0;
+    DenseDop853 stepper(ErrorChecker(1e-10, 1e-10), PiStepAdjuster(std::numeric_limits<double>::max()));
+    stepper.initialize(kepler_start(), 0.0, 1e-2);
+    const int steps = 200;
+    State x(4);
+    for (int k = 0; k < steps; ++k) {
+      stepper.do_step(Counted{&calls});
+      if (interpolate) {
+        stepper.calc_state(0.5 * (stepper.previous_time() + stepper.current_time()), x);
+        stepper.calc_state(stepper.previous_time(), x);  // the second read of a step costs nothing
+        CHECK(x == stepper.previous_state());
+      }
+    }
+    const long trials = steps + stepper.rejected_steps();
+    INFO("interpolated: " << interpolate << ", " << stepper.rejected_steps() << " rejected");
+    CHECK(calls == 1 + 11 * trials + steps + (interpolate ? 3 * steps : 0));
+    end[interpolate] = stepper.current_state();
+  }
+  CHECK(end[0] == end[1]);
+}
+
 TEST_CASE("DOP853's error estimate has order 8", "[integrator][convergence]") {
   // Hairer's combined estimate ‖e5‖² / sqrt(‖e5‖² + 0.01 ‖e3‖²), with ‖e5‖ ~ h^6 and
   // ‖e3‖ ~ h^4, behaves like h^8 for small h: the power the controller's q = 8 assumes. A

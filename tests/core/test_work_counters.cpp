@@ -47,14 +47,15 @@ IntegratorSettings settings_for(StepperKind kind, double initial_step) {
   return s;
 }
 
-// RHS calls of a run of a accepted and r rejected trial steps from one initialize(), from the
-// method's tableau: Dormand-Prince 5(4) is FSAL, 1 + 6 per trial; DOP853 1 + 11 per trial + 4
-// per accepted step (stage 13 and the three of its dense output); RODAS f and ∂f/∂t (one
-// forward difference) at each step's start, kept across rejections, and 5 stages per trial.
-std::int64_t expected_rhs_calls(StepperKind kind, std::int64_t a, std::int64_t r) {
+// RHS calls of a run of a accepted and r rejected trial steps from one initialize(), of which
+// `interpolated` steps were read by the dense output, from the method's tableau: Dormand-Prince
+// 5(4) is FSAL, 1 + 6 per trial; DOP853 1 + 11 per trial + 1 per accepted step (stage 13) + 3
+// per interpolated step (its dense output's stages); RODAS f and ∂f/∂t (one forward
+// difference) at each step's start, kept across rejections, and 5 stages per trial.
+std::int64_t expected_rhs_calls(StepperKind kind, std::int64_t a, std::int64_t r, std::int64_t interpolated = 0) {
   switch (kind) {
     case StepperKind::dopri5: return 1 + 6 * (a + r);
-    case StepperKind::dop853: return 1 + 11 * (a + r) + 4 * a;
+    case StepperKind::dop853: return 1 + 11 * (a + r) + a + 3 * interpolated;
     case StepperKind::rodas: return 2 * a + 5 * (a + r);
     case StepperKind::rkf78: return 13 * (a + r);  // not FSAL: f at the start of every trial
   }
@@ -139,7 +140,8 @@ TEST_CASE("integrate_observed reports its work, also when the run fails", "[inte
     CHECK(w.rhs_calls == calls);
     CHECK(w.accepted_steps > 0);
     CHECK(w.rejected_steps > 0);
-    CHECK(w.rhs_calls == expected_rhs_calls(kind, w.accepted_steps, w.rejected_steps));
+    // the output time 30 is read from the dense output of the step that passes it
+    CHECK(w.rhs_calls == expected_rhs_calls(kind, w.accepted_steps, w.rejected_steps, 1));
 
     IntegratorSettings budget = settings_for(kind, 1e-3);
     budget.max_steps = 7;

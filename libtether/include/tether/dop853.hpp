@@ -36,15 +36,19 @@
 // trials in one step throw odeint::step_adjustment_error. Hairer's stiffness detector is not
 // implemented (a stiff problem shows here as a step held small, as with dopri5).
 //
-// Cost: 11 RHS calls per trial step (stages 2-12), one more on acceptance (stage 13, the next
-// step's stage 1) and three for the dense output (stages 14-16): 15 per accepted step.
-// Every stage vector is allocated once, in initialize(); do_step and calc_state allocate
-// nothing.
+// Cost: 11 RHS calls per trial step (stages 2-12) and one more on acceptance (stage 13, the
+// next step's stage 1): 12 per accepted step. The dense output's three stages (14-16) are
+// computed at the step's first calc_state only, through a copy of the system that the step
+// was taken with (so calc_state needs no system argument, as Odeint's interface has none): a
+// step that is never interpolated (most steps of a Poincaré section) does not pay for them.
+// The result is the same to the bit whichever steps are interpolated. Every stage vector is
+// allocated once, in initialize(); do_step and calc_state allocate nothing.
 #include <boost/numeric/odeint.hpp>
 
 #include <array>
 #include <cstddef>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 #include "tether/system.hpp"
@@ -178,6 +182,7 @@ class Dop853Dense {
   template <class System>
   std::pair<double, double> do_step(System system) {
     typename boost::numeric::odeint::unwrap_reference<System>::type& sys = system;
+    rhs_ = system;  // for the dense output's stages; every step, so that it never dangles
     if (!derivative_ready_) {
       sys(x_, k_[1], t_);
       derivative_ready_ = true;
@@ -187,8 +192,10 @@ class Dop853Dense {
     return {t_old_, t_};
   }
 
-  // The continuous extension at t in [previous_time(), current_time()].
+  // The continuous extension at t in [previous_time(), current_time()]. Not after a
+  // do_step that threw (its trials have overwritten the stages).
   void calc_state(double t, State& x) const {
+    if (!dense_ready_) complete_dense_output();
     const double s = (t - t_old_) / (t_ - t_old_), s1 = 1.0 - s;
     x = x_old_ + s * (r_[2] + s1 * (r_[3] + s * (r_[4] + s1 * (r_[5] + s * (r_[6] + s1 * (r_[7] + s * r_[8]))))));
   }
@@ -279,7 +286,8 @@ class Dop853Dense {
       return false;
     }
 
-    // Accepted: the new point, its derivative (stage 13, the next step's k1), the dense output.
+    // Accepted: the new point, its derivative (stage 13, the next step's k1), the dense
+    // output's cheap coefficients; the rest waits for complete_dense_output.
     x_old_.swap(x_);
     x_ = x_old_ + h * increment;
     t_old_ = t;
@@ -288,36 +296,53 @@ class Dop853Dense {
     r_[2] = x_ - x_old_;
     r_[3] = h * k[1] - r_[2];
     r_[4] = r_[2] - h * k[13] - r_[3];
-    combine(y_, &x_old_, h, {a141, a147, a148, a149, a1410, a1411, a1412, a1413},
-            {&k[1], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13]});
-    sys(y_, k[14], t + c14 * h);
-    combine(y_, &x_old_, h, {a151, a156, a157, a158, a1511, a1512, a1513, a1514},
-            {&k[1], &k[6], &k[7], &k[8], &k[11], &k[12], &k[13], &k[14]});
-    sys(y_, k[15], t + c15 * h);
-    combine(y_, &x_old_, h, {a161, a166, a167, a168, a169, a1613, a1614, a1615},
-            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[13], &k[14], &k[15]});
-    sys(y_, k[16], t + c16 * h);
-    combine(r_[5], nullptr, h, {d41, d46, d47, d48, d49, d410, d411, d412, d413, d414, d415, d416},
-            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
-    combine(r_[6], nullptr, h, {d51, d56, d57, d58, d59, d510, d511, d512, d513, d514, d515, d516},
-            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
-    combine(r_[7], nullptr, h, {d61, d66, d67, d68, d69, d610, d611, d612, d613, d614, d615, d616},
-            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
-    combine(r_[8], nullptr, h, {d71, d76, d77, d78, d79, d710, d711, d712, d713, d714, d715, d716},
-            {&k[1], &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], &k[13], &k[14], &k[15], &k[16]});
-    k[1].swap(k[13]);  // FSAL: f(t_, x_) is the next step's first stage
+    k[1].swap(k[13]);  // FSAL: f(t_, x_) is the next step's first stage, k[13] the step's own
+    h_ = h;            // not t_ − t_old_, which differs from h in the last bit
+    dense_ready_ = false;
     dt_ = adjuster_.increase_step(h, err, stepper_order_value);
     return true;
   }
 
+  // Stages 14-16 of the last accepted step and the coefficients r5..r8 of its continuous
+  // extension. After the FSAL swap the step's first stage is in k_[13] and f at its end in k_[1].
+  void complete_dense_output() const {
+    using namespace dop853_coefficients;
+    const double h = h_, t = t_old_;
+    std::array<State, 17>& k = k_;
+    const State* const k1 = &k[13];
+    const State* const k13 = &k[1];
+    combine(y_, &x_old_, h, {a141, a147, a148, a149, a1410, a1411, a1412, a1413},
+            {k1, &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], k13});
+    rhs_(y_, k[14], t + c14 * h);
+    combine(y_, &x_old_, h, {a151, a156, a157, a158, a1511, a1512, a1513, a1514},
+            {k1, &k[6], &k[7], &k[8], &k[11], &k[12], k13, &k[14]});
+    rhs_(y_, k[15], t + c15 * h);
+    combine(y_, &x_old_, h, {a161, a166, a167, a168, a169, a1613, a1614, a1615},
+            {k1, &k[6], &k[7], &k[8], &k[9], k13, &k[14], &k[15]});
+    rhs_(y_, k[16], t + c16 * h);
+    combine(r_[5], nullptr, h, {d41, d46, d47, d48, d49, d410, d411, d412, d413, d414, d415, d416},
+            {k1, &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], k13, &k[14], &k[15], &k[16]});
+    combine(r_[6], nullptr, h, {d51, d56, d57, d58, d59, d510, d511, d512, d513, d514, d515, d516},
+            {k1, &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], k13, &k[14], &k[15], &k[16]});
+    combine(r_[7], nullptr, h, {d61, d66, d67, d68, d69, d610, d611, d612, d613, d614, d615, d616},
+            {k1, &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], k13, &k[14], &k[15], &k[16]});
+    combine(r_[8], nullptr, h, {d71, d76, d77, d78, d79, d710, d711, d712, d713, d714, d715, d716},
+            {k1, &k[6], &k[7], &k[8], &k[9], &k[10], &k[11], &k[12], k13, &k[14], &k[15], &k[16]});
+    dense_ready_ = true;
+  }
+
   ErrorCheck checker_;
   StepAdjust adjuster_;
-  State x_, x_old_;               // y_{n+1} and y_n
-  State y_, err_;                 // a stage's argument; an error vector
-  std::array<State, 17> k_;       // k_[j] = stage j, 1..16 (k_[0] unused, Hairer's numbering)
-  std::array<State, 9> r_;        // r_[2..8]: the dense output's coefficients (r1 = y_n)
+  State x_, x_old_;                // y_{n+1} and y_n
+  mutable State y_;                // a stage's argument
+  State err_;                      // an error vector
+  mutable std::array<State, 17> k_;  // k_[j] = stage j, 1..16 (k_[0] unused, Hairer's numbering)
+  mutable std::array<State, 9> r_;   // r_[2..8]: the dense output's coefficients (r1 = y_n)
+  std::function<void(const State&, State&, double)> rhs_;  // the system of the steps
   double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0;
-  bool derivative_ready_ = false;  // k_[1] = f(t_, x_)
+  double h_ = 0.0;                   // the last accepted step
+  bool derivative_ready_ = false;    // k_[1] = f(t_, x_)
+  mutable bool dense_ready_ = true;  // r_[5..8] are the last accepted step's
   long rejected_ = 0;
 };
 
