@@ -175,8 +175,8 @@ std::vector<KeySpec> build_keys() {
       integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
               &C::integrator, &C::Integrator::max_steps, 1, 2e9),
       real("integrator", "tangent_tolerance", "-",
-           "error tolerance (atol = rtol) of the tangent vectors of lyapunov, map and periodic orbits; 0 means "
-           "integrator.atol and rtol",
+           "error tolerance (atol = rtol) of the tangent vectors of lyapunov, map and periodic orbits, at least "
+           "100 machine epsilons; 0 means integrator.atol and rtol",
            &C::integrator, &C::Integrator::tangent_tolerance, 0, 1e-2),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
@@ -379,6 +379,10 @@ void validate(const Case& c) {
                     " is not allowed: output.duration = " + format_number(c.output.duration) + " needs at least " +
                     count_text(std::ceil(c.output.duration / c.integrator.max_step)) +
                     " steps, expected at most integrator.max_steps = " + std::to_string(c.integrator.max_steps));
+  if (c.integrator.tangent_tolerance > 0.0 && c.integrator.tangent_tolerance < 100 * DBL_EPSILON)
+    throw CaseError("integrator.tangent_tolerance = " + format_number(c.integrator.tangent_tolerance) +
+                    " is not allowed: expected 0 (integrator.atol and rtol) or a number in [" +
+                    format_number(100 * DBL_EPSILON) + ", 0.01]");
   {
     const double period = period_of_orbit(c);
     const double total = lyapunov_duration(c, period), tau = renormalisation_interval(c, period);

@@ -89,6 +89,12 @@ TEST_CASE("cross-key checks refuse runs that cannot finish sensibly, with the bo
   Case c;
   CHECK_THROWS_WITH(set_case_value(c, "integrator.rtol", "1e-16"),
                     "integrator.rtol = 1e-16 is not allowed: expected a number in [2.220446049250313e-14, 0.01]");
+  CHECK_THROWS_WITH(set_case_value(c, "integrator.tangent_tolerance", "0.5"),
+                    "integrator.tangent_tolerance = 0.5 is not allowed: expected a number in [0, 0.01]");
+  Case tangent;
+  tangent.integrator.tangent_tolerance = 1e-300;  // a step that shrinks to nothing: refused, not run
+  CHECK_THROWS_WITH(validate(tangent), "integrator.tangent_tolerance = 1e-300 is not allowed: expected 0 "
+                                       "(integrator.atol and rtol) or a number in [2.220446049250313e-14, 0.01]");
   Case samples;
   samples.output.duration = 1;
   samples.output.interval = 1e-300;
