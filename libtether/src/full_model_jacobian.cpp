@@ -80,7 +80,8 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const
 }
 
 // A few directions one at a time (fixed-size code, each gathered into a contiguous row), many
-// at once on the transposed block itself.
+// at once on the transposed block itself. Up to 8 the first is the faster (tether bench,
+// results/BENCHMARKS.md "The product's layout": 1.68 against 4.31 µs at k = 2).
 constexpr Eigen::Index one_at_a_time = 8;
 
 void FullModel::apply_to_transposed(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& vt,

@@ -69,7 +69,7 @@ bool stopping();
 // A model, made interruptible: once stopping(), the next RHS call throws std::domain_error,
 // which the integrator turns into an IntegrationError, so points in flight end within one
 // step. One relaxed atomic load per RHS call is free next to the RHS itself. It forwards the
-// model's section, state check and Jacobian (rodas) and Jacobian product (tangent flows).
+// model's section, state check and Jacobian (rodas) and Jacobian products (tangent flows).
 template <class M>
 struct Interruptible {
   const M* model;
@@ -93,6 +93,12 @@ struct Interruptible {
     requires HasJacobianProduct<M>
   {
     model->jacobian_product(x, t, v, jv);
+  }
+  void transposed_jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& vt,
+                                   Eigen::Ref<Matrix> jvt) const
+    requires HasTransposedJacobianProduct<M>
+  {
+    model->transposed_jacobian_product(x, t, vt, jvt);
   }
 };
 

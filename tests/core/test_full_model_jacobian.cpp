@@ -303,20 +303,29 @@ TEST_CASE("full model: exact Jacobian equals Richardson central differences at 6
   CHECK(states_checked == 64);
 }
 
-TEST_CASE("full model: J·V without forming J equals the sparse J times V", "[full][jacobian]") {
+TEST_CASE("full model: J·V without forming J equals the sparse J times V, in both layouts", "[full][jacobian]") {
+  // k = 5 goes one direction at a time, k = 40 through the block code (full_model_jacobian.cpp).
   for (unsigned switches : {0u, 15u}) {
     const FullModel m = strong_model(20, 0.05, switches, Vec3::UnitX());
     const State x = perturbed(m, 7u);
     const Eigen::Index n = m.dimension();
     std::mt19937_64 rng(3);
     std::normal_distribution<double> normal;
-    Matrix v(n, 5);
-    for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = normal(rng);
-    Matrix jv(n, 5);
-    m.jacobian_product(x, 0.0, v, jv);
-    const Matrix sparse_jv = m.jacobian(x, 0.0) * v;
-    // Same terms, summed in another order: agreement to a few ulps of the largest term.
-    const double scale = (Matrix(m.jacobian(x, 0.0)).cwiseAbs() * v.cwiseAbs()).maxCoeff();
-    CHECK((jv - sparse_jv).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+    for (const Eigen::Index k : {5, 40}) {
+      INFO("switches " << switches << ", k = " << k);
+      Matrix v(n, k);
+      for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = normal(rng);
+      Matrix jv(n, k);
+      m.jacobian_product(x, 0.0, v, jv);
+      const Matrix sparse_jv = m.jacobian(x, 0.0) * v;
+      // Same terms, summed in another order: agreement to a few ulps of the largest term.
+      const double scale = (Matrix(m.jacobian(x, 0.0)).cwiseAbs() * v.cwiseAbs()).maxCoeff();
+      CHECK((jv - sparse_jv).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+      // The transposed layout runs the same arithmetic on the same numbers: the same bits.
+      const Matrix vt = v.transpose();
+      Matrix jvt(k, n);
+      m.transposed_jacobian_product(x, 0.0, vt, jvt);
+      CHECK(jvt == jv.transpose());
+    }
   }
 }

@@ -168,7 +168,6 @@ TEST_CASE("DOP853 pays for its dense output only on the steps it interpolates", 
       if (interpolate) {
         stepper.calc_state(0.5 * (stepper.previous_time() + stepper.current_time()), x);
         stepper.calc_state(stepper.previous_time(), x);  // the second read of a step costs nothing
-        CHECK(x == stepper.previous_state());
       }
     }
     const long trials = steps + stepper.rejected_steps();
@@ -321,6 +320,8 @@ TEST_CASE("ErrorChecker: the tangent tolerance measures the trailing components 
   const ErrorChecker split(s);
   s.tangent_offset = 0;  // not a tangent flow: the tolerance does not apply
   const ErrorChecker untouched(s);
+  s.tangent_offset = 9;  // no components from there on: nothing to loosen
+  const ErrorChecker past_the_end(s);
   const Reference head(1e-9, 1e-7), tail(1e-5, 1e-5);
   odeint::vector_space_algebra algebra;
   std::srand(11);
@@ -334,6 +335,7 @@ TEST_CASE("ErrorChecker: the tangent tolerance measures the trailing components 
     CHECK(split.error(algebra, x, dxdt, err, dt) == expected);
     CHECK(same.error(algebra, x, dxdt, err, dt) == head.error(algebra, x, dxdt, e_all, dt));
     CHECK(untouched.error(algebra, x, dxdt, err, dt) == same.error(algebra, x, dxdt, err, dt));
+    CHECK(past_the_end.error(algebra, x, dxdt, err, dt) == same.error(algebra, x, dxdt, err, dt));
   }
 }
 

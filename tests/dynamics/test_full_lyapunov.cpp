@@ -5,7 +5,6 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <cstdint>
 #include <vector>
 
 #include "tether/analysis/chaos_indicators.hpp"
@@ -62,7 +61,7 @@ TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouv
     } else {
       expected = mean_trace(m, x0, o.total_time, 0.5, settings(1e-10));  // tr J varies on the orbit's time scale
     }
-    std::int64_t calls_at_trajectory_tolerance = 0;
+    LyapunovResult at_trajectory_tolerance;
     for (const double tangent_tolerance : {0.0, 1e-8}) {
       IntegratorSettings s = settings(1e-10);
       s.tangent_tolerance = tangent_tolerance;
@@ -75,9 +74,21 @@ TEST_CASE("full model: the spectrum's sum equals the time-average of tr J (Liouv
       // Σ ln R_jj = ln |det Φ| exactly, so the difference is integration error of the tangent
       // flow: at the stability-limited step (h|λ| ≈ 0.8 for the stiffest damped axial modes) the
       // Dormand-Prince amplification factor differs from e^(hλ) by ~1e-4 relative per step.
+      // At tangent tolerance 1e-8 the step on those modes is set by that tolerance instead, a
+      // local error of ~1e-8 of a unit vector per step, far inside the same bound.
       CHECK(std::abs(sum - expected) <= 1e-3 * std::abs(expected));
-      if (tangent_tolerance == 0.0) calls_at_trajectory_tolerance = r.work.rhs_calls;
-      else CHECK(r.work.rhs_calls < calls_at_trajectory_tolerance);
+      if (tangent_tolerance == 0.0) {
+        at_trajectory_tolerance = r;
+        continue;
+      }
+      // The looser tangent tolerance must pay (fewer calls) without moving any exponent by
+      // more than its own statistical error (batch means) at the trajectory's tolerance: the
+      // criterion by which 1e-8 was chosen (results/BENCHMARKS.md).
+      CHECK(r.work.rhs_calls < at_trajectory_tolerance.work.rhs_calls);
+      const Eigen::ArrayXd change = (r.exponents - at_trajectory_tolerance.exponents).array().abs();
+      INFO("largest change " << change.maxCoeff() << " 1/s; largest change / error "
+                             << (change / at_trajectory_tolerance.errors.array()).maxCoeff());
+      CHECK((change <= at_trajectory_tolerance.errors.array()).all());
     }
   }
 }
@@ -131,4 +142,28 @@ TEST_CASE("full model: MEGNO of the regular free libration tends to 2", "[full][
   INFO("<Y> = " << r.megno << ", Y = " << r.megno_instant << ", SALI = " << r.sali);
   CHECK(std::abs(r.megno - 2.0) < 0.3);
   CHECK(std::abs(r.megno_instant - 2.0) < 0.3);
+}
+
+TEST_CASE("full model: the tangent flow keeps Qᵀ, and its views read the same vectors", "[full][lyapunov]") {
+  // Oracle: the column layout's definition, Q' = J Q, computed by the column product.
+  Case c;
+  const FullModel m = FullModel::from_case(c);
+  const Eigen::Index n = m.dimension();
+  for (const Eigen::Index k : {2, 20}) {
+    const TangentSystem<FullModel> tangent(m, k);
+    static_assert(TangentSystem<FullModel>::transposed);
+    const State x = m.initial_state(0.01, 1e-4);
+    const Matrix q = Matrix::Random(n, k);
+    State y = tangent.pack(x, q);
+    CHECK(tangent.tangent_part(y) == q);
+    CHECK(tangent.state_part(y) == x);
+    for (Eigen::Index c2 = 0; c2 < k; ++c2) CHECK(State(tangent.vector(y.data(), c2)) == q.col(c2));
+    State dydt;
+    tangent(y, dydt, 0.0);
+    Matrix jq(n, k);
+    m.jacobian_product(x, 0.0, q, jq);
+    CHECK(tangent.tangent_part(dydt) == jq);
+    tangent.set_tangent_part(y, 2.0 * q);
+    CHECK(tangent.tangent_part(y) == 2.0 * q);
+  }
 }

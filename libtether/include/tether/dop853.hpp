@@ -5,8 +5,8 @@
 //
 // Method: the explicit 12-stage pair of order 8 of Dormand & Prince, with Hairer's two
 // embedded estimates of orders 5 and 3; the 13th stage is f at the new point (first same as
-// last, FSAL), and three more stages (14-16) on an accepted step give a continuous extension
-// of order 7. With s = (t − t_n)/h and s' = 1 − s,
+// last, FSAL), and three more stages (14-16) of an accepted step, when it is first
+// interpolated, give a continuous extension of order 7. With s = (t − t_n)/h and s' = 1 − s,
 //   u(t) = r1 + s (r2 + s' (r3 + s (r4 + s' (r5 + s (r6 + s' (r7 + s r8)))))),
 //   r1 = y_n, r2 = y_{n+1} − y_n, r3 = h f_n − r2, r4 = r2 − h f_{n+1} − r3,
 //   r5..r8 = h Σ_j d_{4..7,j} k_j,
@@ -38,11 +38,15 @@
 //
 // Cost: 11 RHS calls per trial step (stages 2-12) and one more on acceptance (stage 13, the
 // next step's stage 1): 12 per accepted step. The dense output's three stages (14-16) are
-// computed at the step's first calc_state only, through a copy of the system that the step
-// was taken with (so calc_state needs no system argument, as Odeint's interface has none): a
-// step that is never interpolated (most steps of a Poincaré section) does not pay for them.
-// The result is the same to the bit whichever steps are interpolated. Every stage vector is
-// allocated once, in initialize(); do_step and calc_state allocate nothing.
+// computed at the step's first calc_state only, through the system object the step was taken
+// with, copied into a std::function (so calc_state needs no system argument, as Odeint's
+// interface has none): a step that is never interpolated (most steps of a Poincaré section)
+// does not pay for them. The result is the same to the bit whichever steps are interpolated.
+// Hence calc_state, although const, writes the stepper's buffers: one stepper, one thread.
+// Every stage vector is allocated once, in initialize(); do_step and calc_state allocate
+// nothing for a system object of at most two pointers (std::function's local buffer), as
+// DenseIntegrator's counting wrapper is; a larger one passed by value is copied to the heap
+// at every step.
 #include <boost/numeric/odeint.hpp>
 
 #include <array>
@@ -176,6 +180,7 @@ class Dop853Dense {
     t_ = t_old_ = t0;
     dt_ = dt0;
     derivative_ready_ = false;
+    dense_ready_ = true;  // no step yet: nothing to complete from stale stages
   }
 
   // One accepted step from current_time(); returns (previous_time(), current_time()).

@@ -54,11 +54,12 @@ struct IntegratorSettings {
   StepperKind stepper = StepperKind::dopri5;
   long max_steps = 100000000;  // step budget of one integration (from initialize() on)
   // The components from index tangent_offset on (the tangent columns of the variational
-  // equations, set by analysis/tangent.hpp's tangent_settings) are measured against
-  // tangent_tolerance, as both atol and rtol, when both are > 0; otherwise against atol and
-  // rtol like the rest (every integration that is not of a tangent flow).
+  // equations, and for the chaos indicators MEGNO's two integrals after them; set by
+  // analysis/tangent.hpp's tangent_settings) are measured against tangent_tolerance, as both
+  // atol and rtol, when both are > 0; otherwise against atol and rtol like the rest (every
+  // integration that is not of a tangent flow, whose state has no such components).
   double tangent_tolerance = 0.0;
-  long tangent_offset = 0;
+  Eigen::Index tangent_offset = 0;
 };
 
 class IntegrationError : public std::runtime_error {
@@ -370,18 +371,19 @@ class DenseIntegrator {
                             : std::visit([](const auto& st) { return st.current_time_step(); }, stepper_));
   }
 
+  // The steppers keep pointers to system_ and the counters (DOP853's dense output calls the
+  // system from state_at), so an integrator stays where it was built.
+  DenseIntegrator(const DenseIntegrator&) = delete;
+  DenseIntegrator& operator=(const DenseIntegrator&) = delete;
+
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
     if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
-    try {
+    as_integration_error([&] {
       std::tie(previous_time_, current_time_) =
           std::visit([&](auto& st) { return st.do_step(CountingSystem<S>{&system_, &rhs_calls_}); }, stepper_);
-      ++accepted_steps_;
-    } catch (const odeint::odeint_error& e) {
-      throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
-    } catch (const std::domain_error& e) {
-      throw IntegrationError(current_time(), e.what());
-    }
+    });
+    ++accepted_steps_;
     if (!current_state().allFinite()) {
       throw IntegrationError(current_time(), "state became non-finite (NaN or Inf)");
     }
@@ -401,9 +403,10 @@ class DenseIntegrator {
   const State& previous_state() const {
     return std::visit([](const auto& st) -> const State& { return st.previous_state(); }, stepper_);
   }
-  // Interpolated state at t in [previous_time(), current_time()].
+  // Interpolated state at t in [previous_time(), current_time()]. It may call the system
+  // (DOP853's dense-output stages, once per step), so it fails as step() does.
   void state_at(double t, State& out) const {
-    std::visit([&](const auto& st) { st.calc_state(t, out); }, stepper_);
+    as_integration_error([&] { std::visit([&](const auto& st) { st.calc_state(t, out); }, stepper_); });
   }
   const S& system() const { return system_; }
 
@@ -418,6 +421,17 @@ class DenseIntegrator {
 
  private:
   using Steppers = DenseSteppers<S>;
+  // Runs f, turning the steppers' and the system's failures into IntegrationError.
+  template <class F>
+  void as_integration_error(F&& f) const {
+    try {
+      f();
+    } catch (const odeint::odeint_error& e) {
+      throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
+    } catch (const std::domain_error& e) {
+      throw IntegrationError(current_time(), e.what());
+    }
+  }
   void start(const State& x, double t, double first_step) {
     finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
     stepper_ = detail::make_alternative<Steppers>(settings_);

@@ -48,7 +48,8 @@
 // - transposed_jacobian_product(x, t, Vᵀ, (JV)ᵀ) (HasTransposedJacobianProduct): the same on
 //   k×n blocks, each state component's k values contiguous. The tangent flow then keeps Qᵀ in
 //   its state (analysis/tangent.hpp), so a system whose product works across the directions
-//   (the full model's block products) needs no transposes per call.
+//   (the full model's block products) needs no transposes per call. Input and output do not
+//   overlap.
 // - section(x, t) -> double (HasSection): the overloads that take no section argument
 //   (poincare_section, orbit_diagram, periodic_orbit, continue_periodic_orbit) use its
 //   upward zero crossings, refined by Brent's method on the dense output. It must be smooth

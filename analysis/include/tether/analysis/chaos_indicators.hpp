@@ -87,7 +87,7 @@ class MegnoSystem {
  public:
   MegnoSystem(const S& system, double fd_scale, double t_start)
       : tangent_(system, std::min<Eigen::Index>(2, system.dimension()), fd_scale),
-        n_(system.dimension()), m_(tangent_.dimension()), t_start_(t_start) {}
+        m_(tangent_.dimension()), t_start_(t_start) {}
 
   Eigen::Index dimension() const { return m_ + 2; }
   const TangentSystem<S>& tangent() const { return tangent_; }
@@ -103,7 +103,7 @@ class MegnoSystem {
 
  private:
   TangentSystem<S> tangent_;
-  Eigen::Index n_, m_;
+  Eigen::Index m_;
   double t_start_;
 };
 

@@ -21,7 +21,7 @@
 // flow's steps (`tether bench`; results/BENCHMARKS.md): the damped axial modes, which the
 // trajectory leaves at rest and so steps over at its stability limit, are excited in Q and
 // must be resolved there. A tangent tolerance of 1e-8 takes 2.5× fewer steps and moves the
-// 132 exponents by at most 2.4e-5 of themselves (BENCHMARKS.md). Error control on x alone
+// 132 exponents by at most 2.2e-5 of themselves (BENCHMARKS.md). Error control on x alone
 // was measured and rejected: it keeps the flow's steps, but it put the fastest exponents at
 // −4.25 instead of −4.00 1/s, and at a fixed point (x' = 0) it lets the step grow without
 // bound while Q still evolves. With an exact J the tangent equations are as smooth as the
@@ -37,6 +37,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "tether/analysis/jacobian.hpp"
 #include "tether/integrator.hpp"
@@ -47,7 +48,7 @@ namespace tether::analysis {
 // The settings that integrate a TangentSystem of an n-dimensional system: its tangent
 // columns, the components from n on, get settings.tangent_tolerance when it is set.
 inline IntegratorSettings tangent_settings(IntegratorSettings settings, Eigen::Index n) {
-  settings.tangent_offset = static_cast<long>(n);
+  settings.tangent_offset = n;
   return settings;
 }
 
@@ -128,20 +129,21 @@ class TangentSystem {
     else return Eigen::Map<const Matrix>(y.data() + n_, n_, k_);
   }
   // Tangent vector c of y, or of dy/dt, in place: contiguous, or strided by k in the
-  // transposed layout.
-  auto vector(double* y, Eigen::Index c) const {
-    if constexpr (transposed) return Eigen::Map<State, 0, Eigen::InnerStride<>>(y + n_ + c, n_, Eigen::InnerStride<>(k_));
-    else return Eigen::Map<State>(y + n_ + c * n_, n_);
-  }
-  auto vector(const double* y, Eigen::Index c) const {
-    if constexpr (transposed) {
-      return Eigen::Map<const State, 0, Eigen::InnerStride<>>(y + n_ + c, n_, Eigen::InnerStride<>(k_));
-    } else {
-      return Eigen::Map<const State>(y + n_ + c * n_, n_);
-    }
-  }
+  // transposed layout (a Map of compile-time stride 1 in the first case, so that the
+  // untransposed arithmetic vectorises as before).
+  using VectorView = std::conditional_t<transposed, Eigen::Map<State, 0, Eigen::InnerStride<>>, Eigen::Map<State>>;
+  using ConstVectorView =
+      std::conditional_t<transposed, Eigen::Map<const State, 0, Eigen::InnerStride<>>, Eigen::Map<const State>>;
+  VectorView vector(double* y, Eigen::Index c) const { return view<VectorView>(y, c); }
+  ConstVectorView vector(const double* y, Eigen::Index c) const { return view<ConstVectorView>(y, c); }
 
  private:
+  template <class View, class Pointer>
+  View view(Pointer y, Eigen::Index c) const {
+    if constexpr (transposed) return View(y + n_ + c, n_, Eigen::InnerStride<>(k_));
+    else return View(y + n_ + c * n_, n_);
+  }
+
   S system_;
   Eigen::Index n_;
   Eigen::Index k_;

@@ -120,7 +120,7 @@ class FullModel {
   void jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
   // The same on transposed blocks, (J V)ᵀ from Vᵀ (k × n), the layout TangentSystem keeps
   // (HasTransposedJacobianProduct): the block products run across the k directions with no
-  // transposes per call.
+  // transposes per call. vt and jvt must not overlap.
   void transposed_jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& vt,
                                    Eigen::Ref<Matrix> jvt) const;
 
