@@ -95,7 +95,7 @@ class MegnoSystem {
   void operator()(const State& y, State& dydt, double t) const {
     dydt.resize(m_ + 2);
     tangent_.evaluate(y.head(m_), dydt.head(m_), t);
-    const auto delta = tangent_.vector(y.data(), 0);
+    const typename TangentSystem<S>::ConstVectorView delta = tangent_.vector(y.data(), 0);
     const double s = t - t_start_;
     dydt[m_] = s * delta.dot(tangent_.vector(dydt.data(), 0)) / delta.squaredNorm();
     dydt[m_ + 1] = s > 0.0 ? 2.0 * y[m_] / s : 0.0;
@@ -157,7 +157,8 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
         }
       }
       integrator.state_at(t_end, y);
-      auto first = tangent.vector(y.data(), 0), last = tangent.vector(y.data(), k - 1);
+      using View = typename TangentSystem<S>::VectorView;
+      const View first = tangent.vector(y.data(), 0), last = tangent.vector(y.data(), k - 1);
       const double norm = first.norm();
       if (!(norm > 0.0) || !std::isfinite(norm) || !(last.norm() > 0.0) || !std::isfinite(last.norm())) {
         result.status = Status::not_converged;
