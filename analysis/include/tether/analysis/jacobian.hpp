@@ -11,6 +11,10 @@
 // `scale` (state units) is the size below which a component counts as "near zero"; the
 // default 1 suits states in O(1) units. [Nocedal & Wright, Numerical Optimization, §8.1.]
 //
+// Gradient of a scalar function g(x, t) (a section, a switching function): the same central
+// difference per component, ∂g/∂x_j ≈ [g(x + h_j e_j) − g(x − h_j e_j)] / (2 h_j), and ∂g/∂t
+// with h_t = ε^(1/3) · max(|t|, 1).
+//
 // Directional derivative for large systems (2 RHS calls instead of 2n):
 //     J(x) v ≈ [f(x + δ v) − f(x − δ v)] / (2 δ),   δ = ε^(1/3) / max_i(|v_i| / max(|x_i|, scale))
 // i.e. the perturbation δv is no larger, in any component, than the step h_i the full
@@ -87,6 +91,25 @@ void directional_derivative(const S& sys, const State& x, const State& v, double
   work.shifted = x - delta * v;
   sys(work.shifted, work.f_minus, t);
   jv = (work.f_plus - work.f_minus) / (2.0 * delta);
+}
+
+template <class G>
+void gradient(const G& g, const State& x, double t, double scale, State& grad, double& dgdt) {
+  const double c = finite_difference_factor();
+  const Eigen::Index n = x.size();
+  grad.resize(n);
+  State xs = x;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double h = c * std::max(std::abs(x[i]), scale);
+    xs[i] = x[i] + h;
+    const double gp = g(static_cast<const State&>(xs), t);
+    xs[i] = x[i] - h;
+    const double gm = g(static_cast<const State&>(xs), t);
+    grad[i] = (gp - gm) / (2.0 * h);
+    xs[i] = x[i];
+  }
+  const double ht = c * std::max(std::abs(t), 1.0);
+  dgdt = (g(x, t + ht) - g(x, t - ht)) / (2.0 * ht);
 }
 
 template <System S>

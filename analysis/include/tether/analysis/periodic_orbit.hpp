@@ -136,26 +136,6 @@ struct PeriodicOrbitResult {
 
 namespace detail {
 
-// ∇_x g and ∂g/∂t by central differences.
-template <class G>
-void section_gradient(const G& g, const State& x, double t, double scale, State& grad, double& dgdt) {
-  const double c = std::cbrt(std::numeric_limits<double>::epsilon());
-  const Eigen::Index n = x.size();
-  grad.resize(n);
-  State xs = x;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double h = c * std::max(std::abs(x[i]), scale);
-    xs[i] = x[i] + h;
-    const double gp = g(static_cast<const State&>(xs), t);
-    xs[i] = x[i] - h;
-    const double gm = g(static_cast<const State&>(xs), t);
-    grad[i] = (gp - gm) / (2.0 * h);
-    xs[i] = x[i];
-  }
-  const double ht = c * std::max(std::abs(t), 1.0);
-  dgdt = (g(x, t + ht) - g(x, t - ht)) / (2.0 * ht);
-}
-
 // max |v_i| over the components that are not held.
 inline double free_max(const State& v, const std::vector<Eigen::Index>& held) {
   State w = v.cwiseAbs();
@@ -295,7 +275,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
   }
   State grad, f(n);
   double dgdt = 0.0;
-  section_gradient(g, seg.end, seg.end_time, opt.fd_scale, grad, dgdt);
+  gradient(g, seg.end, seg.end_time, opt.fd_scale, grad, dgdt);
   sys(seg.end, f, seg.end_time);
   const double gdot = grad.dot(f) + dgdt;
   if (!(std::abs(gdot) > 0.0) || !std::isfinite(gdot)) {
@@ -516,7 +496,7 @@ PeriodicOrbitResult periodic_orbit(const S& sys, const State& seed, double t0, c
   }
   State grad;
   double dgdt = 0.0;
-  detail::section_gradient(section, seed, t0, opt.fd_scale, grad, dgdt);
+  gradient(section, seed, t0, opt.fd_scale, grad, dgdt);
   const Matrix basis = detail::section_basis(grad, opt.held);
   State free_grad = grad;  // the projection onto the section moves the free components only
   for (Eigen::Index i : opt.held) free_grad[i] = 0.0;
