@@ -240,10 +240,12 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   acc.rightCols(S).colwise() -= aM;
 }
 
+// Per-thread geometry, as tensions(): the tangent flow calls this after every step.
 std::vector<forces::Switch> FullModel::switches(const State& x) const {
-  forces::Geometry g;
+  thread_local forces::Geometry g;
   measure(x, g);
   std::vector<forces::Switch> out;
+  out.reserve(3 * segment_count() + 2);
   tension_.switches(g, out);
   if (env_.solar_pressure || env_.heating) sunlight_.switches(g, out);
   if (env_.solar_pressure) solar_pressure_.switches(g, out);

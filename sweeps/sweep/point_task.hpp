@@ -69,7 +69,7 @@ bool stopping();
 // A model, made interruptible: once stopping(), the next RHS call throws std::domain_error,
 // which the integrator turns into an IntegrationError, so points in flight end within one
 // step. One relaxed atomic load per RHS call is free next to the RHS itself. It forwards the
-// model's section, state check and Jacobian (rodas) and Jacobian products (tangent flows).
+// model's section, state check, switches and Jacobian (rodas) and Jacobian products (tangent flows).
 template <class M>
 struct Interruptible {
   const M* model;
@@ -79,6 +79,11 @@ struct Interruptible {
     (*model)(x, dxdt, t);
   }
   double section(const State& x, double t) const { return model->section(x, t); }
+  auto switches(const State& x) const
+    requires HasSwitches<M>
+  {
+    return model->switches(x);
+  }
   std::string check_state(const State& x, double t) const
     requires HasStateCheck<M>
   {

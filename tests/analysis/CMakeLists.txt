@@ -5,4 +5,5 @@ tether_test_suite(test_analysis
   test_lyapunov_ensemble.cpp
   test_orbit_diagram.cpp
   test_chaos_indicators.cpp
+  test_saltation.cpp
 )

@@ -282,6 +282,34 @@ TEST_CASE("an exhausted step budget stops every stepper with a clear failure, no
                                    [](double, const State&) { return true; }));
 }
 
+TEST_CASE("steps that stay below the spacing of doubles at t stop with a clear failure", "[integrator]") {
+  // Oracle: x' = −sign(x) reaches x = 0 at t0 + 1e-3 and slides there; each step across the
+  // jump of f has an error estimate of about its length, accepted only below atol = 1e-12,
+  // far less than the spacing of doubles at t0 = 1e12 (1.2e-4). Without the check the
+  // controller spends the whole step budget on steps that do not move t; with it, 1000 such
+  // steps in a row end the run.
+  struct Relay {
+    Eigen::Index dimension() const { return 1; }
+    void operator()(const State& x, State& dxdt, double) const { dxdt[0] = x[0] > 0.0 ? -1.0 : 1.0; }
+  };
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-12;
+  s.initial_step = 1e-4;
+  const double t0 = 1e12;
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+    s.stepper = stepper;
+    DenseIntegrator<Relay> dense(Relay{}, s);
+    dense.initialize(State::Constant(1, 1e-3), t0);
+    try {
+      for (;;) dense.step();
+    } catch (const IntegrationError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("the step size stayed below the spacing of doubles at t for 1000 steps"));
+      CHECK(std::abs(e.time() - t0) < 1e-2);
+      CHECK(dense.counters().accepted_steps < 10000);
+    }
+  }
+}
+
 TEST_CASE("an output sample count past any long is refused, not cast", "[integrator]") {
   IntegratorSettings s;
   CHECK_THROWS_WITH(integrate_observed(Kepler2D{}, kepler_start(), 0.0, 1.0, 1e-300, s,

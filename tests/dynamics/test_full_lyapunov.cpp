@@ -1,7 +1,9 @@
 // Lyapunov exponents of the full n-node model through its exact tangent flow, against
 // oracles that do not come from the tangent code: Liouville's formula (the spectrum's sum is
 // the time-average of tr J, the phase-space contraction of the tether's damping), the
-// finite-time exponent of a regular libration decaying like ln(T)/T, and MEGNO's value on it.
+// finite-time exponent of a regular libration decaying like ln(T)/T, MEGNO's value on it, and,
+// where the tether snaps taut (e = 0.3625), central differences of the flow map and the
+// two-trajectory exponent.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -9,8 +11,10 @@
 
 #include "tether/analysis/chaos_indicators.hpp"
 #include "tether/analysis/lyapunov.hpp"
+#include "tether/analysis/tangent.hpp"
 #include "tether/integrator.hpp"
 #include "tether/models/full_model.hpp"
+#include "tether/models/full_model_forces.hpp"
 
 using namespace tether;
 using namespace tether::analysis;
@@ -34,6 +38,37 @@ double mean_trace(const FullModel& m, const State& x0, double duration, double d
     return true;
   });
   return sum / duration;
+}
+
+// The paper's e = 0.3625 case at n = 5, started at perigee with θ = 0. The whole tether goes
+// slack near t = 3398 s and its six segments snap taut one after another over 3406.3-3406.6 s:
+// at each snap the damping term makes the tension jump by EA α_d ℓ̇/ℓ_e.
+FullModel snapping_model() {
+  Case c;
+  c.orbit.eccentricity = 0.3625;
+  c.model.nodes = 5;
+  return FullModel::from_case(c);
+}
+
+// The full model with its switches hidden: the tangent flow without saltation.
+struct WithoutSwitches {
+  const FullModel* model;
+  Eigen::Index dimension() const { return model->dimension(); }
+  void operator()(const State& x, State& dxdt, double t) const { (*model)(x, dxdt, t); }
+  void transposed_jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& vt,
+                                   Eigen::Ref<Matrix> jvt) const {
+    model->transposed_jacobian_product(x, t, vt, jvt);
+  }
+};
+
+template <System S>
+State flow(const S& system, const State& x, double t_begin, double t_end, const IntegratorSettings& s) {
+  DenseIntegrator<S> integrator(system, s);
+  integrator.initialize(x, t_begin);
+  while (integrator.current_time() < t_end) integrator.step();
+  State y;
+  integrator.state_at(t_end, y);
+  return y;
 }
 
 }  // namespace
@@ -166,4 +201,81 @@ TEST_CASE("full model: the tangent flow keeps Qᵀ, and its views read the same 
     tangent.set_tangent_part(y, 2.0 * q);
     CHECK(tangent.tangent_part(y) == 2.0 * q);
   }
+}
+
+TEST_CASE("full model: across snaps the tangent flow with saltation is the flow map's derivative", "[full][lyapunov]") {
+  // Oracle: central differences of two trajectories, φ(x ± h v), each integrated on its own
+  // (no event location: the step-size control resolves the jumps). Over [3400, 3420] s, six
+  // snaps. Measured at h = 1e-4 and 1e-5 the differences agree with the saltation tangent to
+  // 0.2-6e-4 (that is their own error: integration noise / h, and the nonlinearity at the
+  // snaps); without saltation the tangent is off by 0.5-1e-2, 17-58 times more.
+  const FullModel m = snapping_model();
+  const IntegratorSettings s = settings(1e-12);
+  const double t_begin = 3400.0, t_end = 3420.0, h = 1e-5;
+  const State x = flow(m, m.initial_state(0.0, 0.0), 0.0, t_begin, s);
+  const Eigen::Index n = m.dimension(), k = 3;
+  const Matrix v = analysis::detail::generic_orthonormal(n, k);
+
+  // The window holds snaps: segments that become taut.
+  int snaps = 0;
+  {
+    DenseIntegrator<FullModel> scan(m, s);
+    scan.initialize(x, t_begin);
+    std::vector<forces::Switch> before = m.switches(x);
+    while (scan.current_time() < t_end) {
+      scan.step();
+      const std::vector<forces::Switch> after = m.switches(scan.current_state());
+      for (std::size_t i = 0; i < after.size(); ++i)
+        if (after[i].kind == forces::Switch::Kind::slack && before[i].value <= 0.0 && after[i].value > 0.0) ++snaps;
+      before = after;
+    }
+  }
+  REQUIRE(snaps >= 6);
+
+  const TangentSystem<FullModel> tangent(m, k);
+  const Matrix q = tangent.tangent_part(flow(tangent, tangent.pack(x, v), t_begin, t_end, tangent_settings(s, n)));
+  const WithoutSwitches hidden{&m};
+  const TangentSystem<WithoutSwitches> plain(hidden, k);
+  const Matrix q_plain = plain.tangent_part(flow(plain, plain.pack(x, v), t_begin, t_end, tangent_settings(s, n)));
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const State plus = x + h * v.col(j), minus = x - h * v.col(j);
+    const State difference = (flow(m, plus, t_begin, t_end, s) - flow(m, minus, t_begin, t_end, s)) / (2.0 * h);
+    const double error = (q.col(j) - difference).norm() / difference.norm();
+    const double error_plain = (q_plain.col(j) - difference).norm() / difference.norm();
+    INFO("direction " << j << ": relative error " << error << " with saltation, " << error_plain << " without");
+    CHECK(error < 1e-3);
+    CHECK(error_plain > 5.0 * error);
+  }
+}
+
+TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two trajectories", "[full][lyapunov]") {
+  // Second method: two trajectories d0 = 1e-6 apart (state units), which see the true
+  // non-smooth flow. Measured over 1 + 10 orbits: 5.94e-3 ± 1.04e-3 1/s by the tangent flow at
+  // 1e-8 (6.14e-3 at 1e-9), 6.30e-3 ± 0.39e-3 by two trajectories at 1e-10 (2.9e-3 at d0 =
+  // 1e-2, 4.8e-3 at 1e-4: larger separations leave the linear regime at the snaps). Without
+  // saltation the tangent flow gave 1.0e-3, five standard errors off. The bound is three
+  // standard errors of the difference (batch means, lyapunov.hpp).
+  const FullModel m = snapping_model();
+  const double T = m.parameters().orbit.period();
+  const State x0 = m.initial_state(0.0, 0.0);
+  LyapunovOptions o;
+  o.count = 1;
+  o.transient_time = T;
+  o.total_time = 10.0 * T;
+  o.renormalisation_interval = T / 20.0;
+  const LyapunovResult tangent = lyapunov_spectrum(m, x0, 0.0, settings(1e-8), o);
+  TwoTrajectoryOptions p;
+  p.transient_time = o.transient_time;
+  p.total_time = o.total_time;
+  p.renormalisation_interval = o.renormalisation_interval;
+  p.absolute_separation = 1e-6;
+  const LyapunovResult pair = largest_lyapunov_two_trajectory(m, x0, 0.0, settings(1e-10), p);
+  INFO(tangent.message << " / " << pair.message);
+  REQUIRE(tangent.status == Status::ok);
+  REQUIRE(pair.status == Status::ok);
+  INFO("tangent " << tangent.exponents[0] << " ± " << tangent.errors[0] << ", two trajectories " << pair.exponents[0]
+                  << " ± " << pair.errors[0]);
+  const double spread = std::hypot(tangent.errors[0], pair.errors[0]);
+  CHECK(tangent.exponents[0] - 3.0 * tangent.errors[0] > 0.0);
+  CHECK(std::abs(tangent.exponents[0] - pair.exponents[0]) < 3.0 * spread);
 }

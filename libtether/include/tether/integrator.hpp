@@ -25,6 +25,7 @@
 #include <tuple>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "tether/dop853.hpp"
 #include "tether/rosenbrock.hpp"
@@ -353,6 +354,15 @@ struct CountingSystem {
 // stepper is settings.stepper, one of DenseSteppers<S> (std::invalid_argument otherwise,
 // e.g. for rkf78, which has no dense output); each call is one std::visit, no allocation.
 // counters() is the work since construction, over every initialize().
+//
+// State jumps (HasStateJumps: the tangent flow of a system with switches). After each step
+// the switches' sides are compared with the step's start; if one changed, the change is
+// bracketed by bisection on the dense output to adjacent doubles (lo, hi], and the step ends
+// at hi: current_time() and current_state() are hi and the state there, before the jump,
+// and state_at stays valid up to hi. The next step() continues from
+// jump(state(lo), lo, state(hi), hi). A switch that changes side twice within one step is
+// not seen; the step-size control keeps steps short next to the switches of the tether model
+// (its RHS kinks or jumps there).
 template <System S>
 class DenseIntegrator {
  public:
@@ -366,9 +376,17 @@ class DenseIntegrator {
   // Continues from (x, t), a state changed between steps (renormalised tangent vectors): as
   // initialize, but the first trial step is the one the controller last chose, so that a run
   // restarted every block does not climb back up from settings.initial_step each time.
+  // A restart within the bracket of a pending jump, (lo, hi], applies the jump to x.
   void restart(const State& x, double t) {
-    start(x, t, steps_ == 0 ? settings_.initial_step
-                            : std::visit([](const auto& st) { return st.current_time_step(); }, stepper_));
+    if constexpr (HasStateJumps<S>) {
+      if (jump_pending_ && t > before_time_) {
+        jumped_ = x;
+        system_.jump(before_, before_time_, event_state_, event_time_, jumped_);
+        start(jumped_, t, last_step());
+        return;
+      }
+    }
+    start(x, t, last_step());
   }
 
   // The steppers keep pointers to system_ and the counters (DOP853's dense output calls the
@@ -378,12 +396,29 @@ class DenseIntegrator {
 
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
+    if constexpr (HasStateJumps<S>) continue_after_jump();
     if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
     as_integration_error([&] {
       std::tie(previous_time_, current_time_) =
           std::visit([&](auto& st) { return st.do_step(CountingSystem<S>{&system_, &rhs_calls_}); }, stepper_);
     });
     ++accepted_steps_;
+    // A step below the spacing of doubles at t moves x but not t. The controller grows the
+    // step by at most 5× per accepted step, so one that can recover is above the spacing again
+    // within log_5(spacing/h) < 440 steps even from h = 1e-300; one that cannot (seen at a kink
+    // of the tangent flow whose vectors had grown to 1e9 against atol = 1e-10, the step
+    // alternating between 1e-14 and 5e-14 s) would spend the whole step budget there.
+    if (current_time_ != previous_time_) {
+      stalled_steps_ = 0;
+    } else if (++stalled_steps_ >= max_stalled_steps) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "the step size stayed below the spacing of doubles at t for %ld steps (%.3g s): the error "
+                    "control cannot pass a discontinuity at this tolerance",
+                    max_stalled_steps, last_step());
+      throw IntegrationError(current_time_, text);
+    }
+    if constexpr (HasStateJumps<S>) end_at_switch();
     if (!current_state().allFinite()) {
       throw IntegrationError(current_time(), "state became non-finite (NaN or Inf)");
     }
@@ -398,6 +433,7 @@ class DenseIntegrator {
   double previous_time() const { return previous_time_; }
   double current_time() const { return current_time_; }
   const State& current_state() const {
+    if (jump_pending_) return event_state_;
     return std::visit([](const auto& st) -> const State& { return st.current_state(); }, stepper_);
   }
   const State& previous_state() const {
@@ -437,7 +473,39 @@ class DenseIntegrator {
     stepper_ = detail::make_alternative<Steppers>(settings_);
     std::visit([&](auto& st) { st.initialize(x, t, first_step); }, stepper_);
     previous_time_ = current_time_ = t;
-    steps_ = 0;
+    steps_ = stalled_steps_ = 0;
+    jump_pending_ = false;
+    if constexpr (HasStateJumps<S>) as_integration_error([&] { sides_ = system_.switch_sides(x); });
+  }
+  double last_step() const {
+    return steps_ == 0 ? settings_.initial_step
+                       : std::visit([](const auto& st) { return st.current_time_step(); }, stepper_);
+  }
+  // See the class comment: bracket the first change of a switch's side, end the step there.
+  void end_at_switch() {
+    as_integration_error([&] {
+      if (system_.switch_sides(current_state()) == sides_) return;
+      double lo = previous_time_, hi = current_time_;
+      for (double mid = 0.5 * (lo + hi); mid > lo && mid < hi; mid = 0.5 * (lo + hi)) {
+        state_at(mid, event_state_);
+        (system_.switch_sides(event_state_) == sides_ ? lo : hi) = mid;
+      }
+      state_at(lo, before_);
+      state_at(hi, event_state_);
+      before_time_ = lo;
+      event_time_ = current_time_ = hi;
+      sides_ = system_.switch_sides(event_state_);
+      jump_pending_ = true;
+    });
+  }
+  // Continues from the jumped state at the end of a step that end_at_switch cut short.
+  void continue_after_jump() {
+    if (!jump_pending_) return;
+    jumped_ = event_state_;
+    as_integration_error([&] { system_.jump(before_, before_time_, event_state_, event_time_, jumped_); });
+    const long steps = steps_;
+    start(jumped_, event_time_, last_step());
+    steps_ = steps;
   }
   WorkCounters stepper_work() const {
     return std::visit(
@@ -458,8 +526,16 @@ class DenseIntegrator {
   Steppers stepper_;
   double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
+  static constexpr long max_stalled_steps = 1000;
+  long stalled_steps_ = 0;  // accepted steps in a row that did not move t
   std::int64_t rhs_calls_ = 0, accepted_steps_ = 0;
   WorkCounters finished_;  // of the steppers replaced by initialize()
+  // State jumps (HasStateJumps only): the sides at the step's start, and a pending jump's
+  // bracket (before_ at before_time_, event_state_ at event_time_).
+  std::vector<bool> sides_;
+  bool jump_pending_ = false;
+  double before_time_ = 0.0, event_time_ = 0.0;
+  State before_, event_state_, jumped_;
 };
 
 // Integrates from (x0, t0) to t_end and calls observe(t, x) at t0, t0 + dt, ... <= t_end.

@@ -59,9 +59,13 @@
 //   not at trial stages; a non-empty message stops the integration with IntegrationError
 //   (the tether models: a node below 100 km, the floor of the atmosphere model). Without
 //   it only a non-finite state stops a run.
+// - switches(x) (HasSwitches): the switching functions of a non-smooth RHS. With them the
+//   tangent flow (TangentSystem) has state jumps (HasStateJumps): DenseIntegrator ends a step
+//   where a switch changes side and applies the saltation matrix there.
 #include <Eigen/Core>
 #include <concepts>
 #include <string>
+#include <vector>
 
 namespace tether {
 
@@ -112,6 +116,17 @@ concept HasStateCheck = System<S> && requires(const S& s, const State& x, double
 template <class S>
 concept HasSwitches = System<S> && requires(const S& s, const State& x) {
   { s.switches(x).front().value } -> std::convertible_to<double>;
+};
+
+// A system whose state jumps where a switch changes side (the tangent flow of a system with
+// switches: its saltation matrix, analysis/tangent.hpp). switch_sides(y) gives each switch's
+// side, value > 0; jump(before, t_before, after, t_after, y) applies the jump to y, a state at
+// the switch, from the states just before and just after it. DenseIntegrator ends a step at
+// the first change of side and continues from the jumped state.
+template <class S>
+concept HasStateJumps = System<S> && requires(const S& s, const State& y, Eigen::Ref<State> out, double t) {
+  { s.switch_sides(y) } -> std::convertible_to<std::vector<bool>>;
+  s.jump(y, t, y, t, out);
 };
 
 }  // namespace tether

@@ -29,6 +29,10 @@
 // between runs of one system. The starting vectors are the first two columns of lyapunov.hpp's
 // generic orthonormal matrix, the same for every run.
 //
+// At the switches of a non-smooth system (the full tether model) δ and δ2 jump by the saltation
+// matrix (tangent.hpp), and z by s ln(|δ⁺|/|δ⁻|), so that the indicators are those of the true
+// tangent flow.
+//
 // Cost: one RHS call and one tangent product of two columns per stage, as a two-exponent
 // lyapunov_spectrum; step-size control sees x, both vectors and z, w (tangent.hpp says why).
 #include <Eigen/Core>
@@ -99,6 +103,21 @@ class MegnoSystem {
     const double s = t - t_start_;
     dydt[m_] = s * delta.dot(tangent_.vector(dydt.data(), 0)) / delta.squaredNorm();
     dydt[m_ + 1] = s > 0.0 ? 2.0 * y[m_] / s : 0.0;
+  }
+
+  // The tangent flow's saltation at a switch (tangent.hpp); δ's jump adds s ln(|δ⁺|/|δ⁻|) to
+  // z, the integral of s d(ln|δ|)/ds.
+  std::vector<bool> switch_sides(const State& y) const
+    requires HasSwitches<S>
+  {
+    return tangent_.switch_sides(y);
+  }
+  void jump(const State& before, double t_before, const State& after, double t_after, Eigen::Ref<State> y) const
+    requires HasSwitches<S>
+  {
+    const double length = tangent_.vector(y.data(), 0).norm();
+    tangent_.jump(before, t_before, after, t_after, y);
+    y[m_] += (t_after - t_start_) * std::log(tangent_.vector(y.data(), 0).norm() / length);
   }
 
  private:

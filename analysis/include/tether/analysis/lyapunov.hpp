@@ -19,14 +19,16 @@
 // integration error (≈ rtol·|x|) is small compared to it.
 //
 // Non-smooth systems (a slack/taut tether: the tension_only reduced spring, the full model's
-// P = 0 when η ≤ 1 or P < 0): the RHS is continuous but its Jacobian jumps at the switch. The
-// tangent flow Q' = J(x) Q uses the Jacobian of the branch active at x (the analytic one, or
-// the finite difference, which straddles the switch only within one FD step); the saltation
-// matrix at the switching instant is neglected. It is the identity when the vector field is
-// continuous across the switching surface, as it is here (the tension goes to 0 continuously
-// with the stretch; the damping term of the full model can make it jump), so no term is lost
-// for the reduced model. The two-trajectory method sees the true non-smooth flow and is the
-// cross-check: tests/dynamics shows both agree with a tension_only spring in the chaotic regime.
+// P = 0 when η ≤ 1 or P < 0): the Jacobian jumps at the switches, and the full model's RHS
+// jumps too where a stretching segment becomes taut (the damping term) and at the shadow's
+// edge. The tangent flow uses the Jacobian of the branch active at x, and for a system that
+// declares its switches (HasSwitches: the full model) the saltation matrix at every switch
+// (tangent.hpp), located on the dense output. Without it the full model's λ1 at e = 0.3625,
+// where segments snap taut ~900 times an orbit, moved tenfold with the tolerance (1.0e-3 1/s
+// at 1e-8); with it, 5.9e-3 at 1e-8 and 6.1e-3 at 1e-9, as two trajectories give (README,
+// "Switches: saltation"). The reduced spring's RHS is continuous, so its saltation is the
+// identity. The two-trajectory method sees the true non-smooth flow and is the cross-check;
+// its d0 must be small enough for the snaps to stay linear (1e-6 for the full model).
 //
 // Units: exponents are per unit of the system's time (1/s for the tether models). For
 // "per orbit", multiply exponents, errors and history by the orbital period.
@@ -390,6 +392,7 @@ LyapunovResult largest_lyapunov_two_trajectory(const S& sys, const State& x0, do
                        return true;
                      });
   recorder.finish(result, options.tolerance);
+  result.message += "; separation d0 = " + detail::number(d0);
   return result;
 }
 

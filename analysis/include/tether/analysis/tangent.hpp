@@ -29,15 +29,33 @@
 // embedded error estimate differences, made the step collapse 10⁴-fold, which is why the full
 // model always uses its exact product.
 //
+// Switches (HasSwitches: the full tether model's slack, clamp and shadow). Across a switching
+// surface g(x) = 0 where the vector field jumps from f⁻ to f⁺, the derivative of the flow map
+// is not the solution of Q' = J Q alone: it jumps by the saltation matrix (Aizerman &
+// Gantmacher 1958; Leine & Nijmeijer, Dynamics and Bifurcations of Non-smooth Mechanical
+// Systems, 2004, §3.4),
+//     Q⁺ = S Q⁻,   S = I + (f⁺ − f⁻) ∇gᵀ / (∇g · f⁻),
+// from where the perturbed trajectory meets the surface, δt = −∇g·δx / ∇g·f⁻. For such a
+// system the wrapper has state jumps (HasStateJumps): DenseIntegrator brackets the switch
+// between adjacent doubles lo < hi, and jump() applies S with f⁻ = f(x(lo)), f⁺ = f(x(hi))
+// and ∇g by the central differences of jacobian.hpp (per component, step ε^(1/3)
+// max(|x_j|, fd_scale)). S is the identity where f is continuous (a kink, the clamp); for the
+// full model it is not where a stretching segment passes η = 1 (the damping's snap,
+// EA α_d ℓ̇/ℓ_e) or a node crosses the shadow's edge. Switches that change side within one
+// bracket (≈ 1e-11 s) count as one event, on the first one's surface; at a grazing crossing
+// (∇g · f⁻ = 0) no jump is applied.
+//
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is
 // safe in tether because each integrator holds its own copy of the system, and a sweep
 // thread holds its own integrator.
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "tether/analysis/jacobian.hpp"
 #include "tether/integrator.hpp"
@@ -101,6 +119,42 @@ class TangentSystem {
         directional_derivative(system_, x_, column_, t, jv_, work_, fd_scale_);
         dq.col(c) = jv_;
       }
+    }
+  }
+
+  // The switches' sides at y, and the saltation jump (see the header comment).
+  std::vector<bool> switch_sides(const State& y) const
+    requires HasSwitches<S>
+  {
+    x_ = y.head(n_);
+    const auto list = system_.switches(x_);
+    std::vector<bool> sides(list.size());
+    for (std::size_t i = 0; i < list.size(); ++i) sides[i] = list[i].value > 0.0;
+    return sides;
+  }
+  void jump(const State& before, double t_before, const State& after, double t_after, Eigen::Ref<State> y) const
+    requires HasSwitches<S>
+  {
+    const std::vector<bool> old_sides = switch_sides(before), new_sides = switch_sides(after);
+    const std::size_t changed =
+        static_cast<std::size_t>(std::mismatch(old_sides.begin(), old_sides.end(), new_sides.begin()).first -
+                                 old_sides.begin());
+    if (changed == old_sides.size()) return;
+    const auto g = [&](const State& x, double) { return static_cast<double>(system_.switches(x)[changed].value); };
+    x_ = after.head(n_);
+    State grad;
+    double dgdt = 0.0;  // the switches do not depend on t
+    gradient(g, x_, t_after, fd_scale_, grad, dgdt);
+    const State x_before = before.head(n_);
+    State f_before(n_);
+    system_(x_before, f_before, t_before);
+    system_(x_, f_, t_after);
+    const double rate = grad.dot(f_before);
+    if (!(std::abs(rate) > 0.0) || !std::isfinite(rate)) return;
+    f_ -= f_before;  // f⁺ − f⁻
+    for (Eigen::Index c = 0; c < k_; ++c) {
+      VectorView q = vector(y.data(), c);
+      q += f_ * (grad.dot(q) / rate);
     }
   }
 

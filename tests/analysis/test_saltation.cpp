@@ -1,0 +1,133 @@
+// The tangent flow across a switching surface (tangent.hpp: the saltation matrix; the
+// integrator's state jumps), against the closed-form flow map of a piecewise-constant field.
+//
+// Two constant fields meet on the line p·x = 1: f = a where p·x ≤ 1 and f = b beyond. From
+// x0 with p·x0 < 1 the trajectory meets the line at t* = (1 − p·x0)/(p·a), so
+//     x(T) = x0 + a t* + b (T − t*),   ∂x(T)/∂x0 = I + (b − a) pᵀ/(p·a)
+// for T > t*. Either side J = 0 (given exactly, so that no finite difference straddles the
+// switch), so the whole derivative is the jump: without it Q would stay I.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "tether/analysis/chaos_indicators.hpp"
+#include "tether/analysis/lyapunov.hpp"
+#include "tether/analysis/tangent.hpp"
+#include "tether/integrator.hpp"
+
+using namespace tether;
+using namespace tether::analysis;
+
+namespace {
+
+struct Refraction {
+  struct Switch {
+    double value;
+  };
+  Eigen::Vector2d p{1.0, 2.0}, a{1.0, 0.5}, b{-0.3, 1.5};
+  Eigen::Index dimension() const { return 2; }
+  void operator()(const State& x, State& dxdt, double) const { dxdt = p.dot(x) > 1.0 ? b : a; }
+  Matrix jacobian(const State&, double) const { return Matrix::Zero(2, 2); }
+  std::vector<Switch> switches(const State& x) const { return {{p.dot(x) - 1.0}}; }
+
+  double crossing_time(const State& x0) const { return (1.0 - p.dot(x0)) / p.dot(a); }
+  Matrix flow_derivative() const { return Matrix::Identity(2, 2) + (b - a) * p.transpose() / p.dot(a); }
+};
+
+// The same field with its switch hidden: no saltation.
+struct HiddenSwitch {
+  Refraction field;
+  Eigen::Index dimension() const { return 2; }
+  void operator()(const State& x, State& dxdt, double t) const { field(x, dxdt, t); }
+  Matrix jacobian(const State& x, double t) const { return field.jacobian(x, t); }
+};
+
+IntegratorSettings settings() {
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-10;
+  return s;
+}
+
+template <class S>
+State flow(DenseIntegrator<S>& integrator, double t_end) {
+  while (integrator.current_time() < t_end) integrator.step();
+  State y;
+  integrator.state_at(t_end, y);
+  return y;
+}
+
+const State x0 = (State(2) << 0.1, 0.2).finished();
+
+}  // namespace
+
+// Tolerances. The jump needs f on either side, exact here, and ∇g by central differences,
+// exact for a linear g but for the rounding ε|g|/h ≈ 2e-11 (measured: 1.3e-11 in Q): 1e-9.
+// The trajectory is as accurate as an explicit Runge-Kutta step across a jump of f, whose
+// error O(h Δf) the embedded estimate underrates: at rtol = atol = 1e-10, 4.4e-9 in x(T)
+// without the switch declared and 5.6e-9 with it, and the dense output's crossing 1.5e-8 from
+// t*: 1e-7.
+TEST_CASE("saltation: the tangent flow across a switch is the flow map's derivative", "[tangent][saltation]") {
+  const Refraction field;
+  static_assert(HasStateJumps<TangentSystem<Refraction>> && !HasStateJumps<TangentSystem<HiddenSwitch>>);
+  const double T = 1.0, t_switch = field.crossing_time(x0);
+  REQUIRE(t_switch == Approx(0.25).epsilon(1e-15));
+
+  const TangentSystem<Refraction> tangent(field, 2);
+  DenseIntegrator<TangentSystem<Refraction>> integrator(tangent, settings());
+  integrator.initialize(tangent.pack(x0, Matrix::Identity(2, 2)), 0.0);
+  const State y = flow(integrator, T);
+  const State expected_end = x0 + field.a * t_switch + field.b * (T - t_switch);
+  CHECK((tangent.state_part(y) - expected_end).norm() < 1e-7);
+  CHECK((tangent.tangent_part(y) - field.flow_derivative()).norm() < 1e-9);
+
+  // The same field without its switch: Q stays I, off by the whole jump.
+  const TangentSystem<HiddenSwitch> hidden(HiddenSwitch{field}, 2);
+  DenseIntegrator<TangentSystem<HiddenSwitch>> plain(hidden, settings());
+  plain.initialize(hidden.pack(x0, Matrix::Identity(2, 2)), 0.0);
+  CHECK((hidden.tangent_part(flow(plain, T)) - Matrix::Identity(2, 2)).norm() < 1e-12);
+}
+
+TEST_CASE("saltation: a step ends at the switch, and a restart there keeps the jump once", "[tangent][saltation]") {
+  const Refraction field;
+  const TangentSystem<Refraction> tangent(field, 2);
+  const double t_switch = field.crossing_time(x0);
+  DenseIntegrator<TangentSystem<Refraction>> integrator(tangent, settings());
+  integrator.initialize(tangent.pack(x0, Matrix::Identity(2, 2)), 0.0);
+  const auto side = [&](const State& y) { return field.switches(tangent.state_part(y))[0].value; };
+  while (side(integrator.current_state()) <= 0.0) integrator.step();
+  // The step that crossed ends at the switch, on the far side, before the jump (Q = I).
+  CHECK(std::abs(integrator.current_time() - t_switch) < 1e-7);
+  CHECK((tangent.tangent_part(integrator.current_state()) - Matrix::Identity(2, 2)).norm() == 0.0);
+
+  SECTION("continuing applies the jump") {
+    CHECK((tangent.tangent_part(flow(integrator, 1.0)) - field.flow_derivative()).norm() < 1e-9);
+  }
+  SECTION("a restart at the switch, with the state read there, applies it once") {
+    const State at_switch = integrator.current_state();
+    integrator.restart(at_switch, integrator.current_time());
+    CHECK((tangent.tangent_part(integrator.current_state()) - field.flow_derivative()).norm() < 1e-9);
+    CHECK((tangent.tangent_part(flow(integrator, 1.0)) - field.flow_derivative()).norm() < 1e-9);
+  }
+  SECTION("a restart before the switch finds it again") {
+    const double t_before = integrator.previous_time();
+    State before;
+    integrator.state_at(t_before, before);
+    integrator.restart(before, t_before);
+    CHECK((tangent.tangent_part(flow(integrator, 1.0)) - field.flow_derivative()).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("saltation: MEGNO and the finite-time exponent see the jump", "[chaos][saltation]") {
+  const Refraction field;
+  const double T = 1.0, t_switch = field.crossing_time(x0);
+  ChaosOptions options;
+  options.total_time = T;
+  options.renormalisation_interval = T;
+  const ChaosResult r = chaos_indicators(field, x0, 0.0, settings(), options);
+  REQUIRE(r.status == Status::ok);
+  const State delta = analysis::detail::generic_orthonormal(2, 2).col(0);
+  const double growth = std::log((field.flow_derivative() * delta).norm());
+  CHECK(r.lyapunov == Approx(growth / T).epsilon(1e-9));
+  CHECK(r.megno_instant == Approx(2.0 * t_switch * growth / T).epsilon(1e-6));
+}
