@@ -213,6 +213,9 @@ std::vector<KeySpec> build_keys() {
       real("analysis", "ensemble_radius", "rad",
            "radius of the starts' disk in the plane (initial.pitch, initial.pitch_rate / mean motion)", &C::analysis,
            &C::Analysis::ensemble_radius, 0, 1, true),
+      real("analysis", "separation", "state units",
+           "tether lyapunov: the two trajectories' initial distance d0; 0 means 1e-8 times the state's norm",
+           &C::analysis, &C::Analysis::separation, 0, inf),
   };
 }
 

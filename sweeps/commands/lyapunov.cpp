@@ -196,6 +196,7 @@ int run(const cli::CommandLine& cl, const Model& model, const std::string& model
   to.total_time = total;
   to.renormalisation_interval = tau;
   to.history_stride = stride;
+  to.absolute_separation = c.analysis.separation;  // 0: relative_separation · ‖x‖
   to.progress = report;
   progress.emplace(0.0, transient + total, cl.quiet, "tether lyapunov (two trajectories): ");
   const analysis::LyapunovResult pair = analysis::largest_lyapunov_two_trajectory(model, x0, 0.0, settings, to);

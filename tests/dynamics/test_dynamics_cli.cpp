@@ -16,6 +16,7 @@
 namespace {
 
 using tether::testing::read_doubles;
+using tether::testing::read_string_attribute;
 using tether::testing::temp_path;
 
 int run(const std::string& args) { return tether::testing::run_tether(args).status; }
@@ -73,6 +74,19 @@ TEST_CASE("tether lyapunov writes both methods, histories and per-orbit values",
   }();
   const std::vector<double> a = read_doubles(f, "/lyapunov/exponents"), b = read_doubles(f, "/lyapunov/exponents_per_orbit");
   CHECK(std::abs(b[0] - a[0] * T) < 1e-12 * std::abs(b[0]) + 1e-300);
+  {
+    H5::Group pair = f.openGroup("/lyapunov/two_trajectory");
+    CHECK_THAT(read_string_attribute(pair, "message"), Catch::Contains("; separation d0 = "));
+  }
+  f.close();
+  std::filesystem::remove(out);
+  // analysis.separation sets the two trajectories' start distance, which the message reports.
+  REQUIRE(run("lyapunov " + tiny + "--analysis.lyapunov_time=31400 --analysis.separation=1e-05 -o " + out) == 0);
+  {
+    H5::H5File g(out, H5F_ACC_RDONLY);
+    H5::Group pair = g.openGroup("/lyapunov/two_trajectory");
+    CHECK_THAT(read_string_attribute(pair, "message"), Catch::Contains("; separation d0 = 1e-05"));
+  }
   std::filesystem::remove(out);
   // More exponents than states is bad input (exit status 2), before any computation.
   CHECK(run("lyapunov " + tiny + "--analysis.exponents=6 -o " + out) == 2);

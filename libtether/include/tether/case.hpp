@@ -99,6 +99,7 @@ struct Case {
     int exponents = 0;              // Lyapunov exponents computed; 0 = the full spectrum
     int ensemble = 1;               // Lyapunov starts (analysis/lyapunov_ensemble.hpp); 1 = the case's start only
     double ensemble_radius = 1e-4;  // [rad] radius of the starts' disk in the plane (pitch, pitch rate / n)
+    double separation = 0.0;        // [state units] two-trajectory start separation d0; 0 = 1e-8 ‖x‖
   } analysis;
 };
 
