@@ -51,9 +51,8 @@ IntegratorSettings settings() {
 
 template <class S>
 State flow(DenseIntegrator<S>& integrator, double t_end) {
-  while (integrator.current_time() < t_end) integrator.step();
   State y;
-  integrator.state_at(t_end, y);
+  analysis::detail::advance_to(integrator, t_end, y);
   return y;
 }
 
@@ -118,6 +117,9 @@ TEST_CASE("saltation: a step ends at the switch, and a restart there keeps the j
   }
 }
 
+// MEGNO's z = ∫ s d(ln|δ|)/ds gains t* ln(|Sδ|/|δ|) at the jump, and the finite-time λ1 is
+// ln|δ(T)|/T with |δ(0)| = 1: closed forms, from the vectors chaos_indicators starts with.
+// Tolerances: λ1 as Q above; z takes t* from the located switch, 1.5e-8 off, 6e-8 of t*.
 TEST_CASE("saltation: MEGNO and the finite-time exponent see the jump", "[chaos][saltation]") {
   const Refraction field;
   const double T = 1.0, t_switch = field.crossing_time(x0);

@@ -295,6 +295,7 @@ TEST_CASE("steps that stay below the spacing of doubles at t stop with a clear f
   IntegratorSettings s;
   s.rtol = s.atol = 1e-12;
   s.initial_step = 1e-4;
+  s.max_steps = 100000;  // without the check: "step budget exhausted", soon
   const double t0 = 1e12;
   for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
     s.stepper = stepper;

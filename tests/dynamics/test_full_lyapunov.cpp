@@ -65,9 +65,8 @@ template <System S>
 State flow(const S& system, const State& x, double t_begin, double t_end, const IntegratorSettings& s) {
   DenseIntegrator<S> integrator(system, s);
   integrator.initialize(x, t_begin);
-  while (integrator.current_time() < t_end) integrator.step();
   State y;
-  integrator.state_at(t_end, y);
+  analysis::detail::advance_to(integrator, t_end, y);
   return y;
 }
 
@@ -206,9 +205,10 @@ TEST_CASE("full model: the tangent flow keeps Qᵀ, and its views read the same 
 TEST_CASE("full model: across snaps the tangent flow with saltation is the flow map's derivative", "[full][lyapunov]") {
   // Oracle: central differences of two trajectories, φ(x ± h v), each integrated on its own
   // (no event location: the step-size control resolves the jumps). Over [3400, 3420] s, six
-  // snaps. Measured at h = 1e-4 and 1e-5 the differences agree with the saltation tangent to
-  // 0.2-6e-4 (that is their own error: integration noise / h, and the nonlinearity at the
-  // snaps); without saltation the tangent is off by 0.5-1e-2, 17-58 times more.
+  // snaps. The differences' own error (integration noise / h, and the nonlinearity at the
+  // snaps) shows in how they move with h: against the saltation tangent they are off by
+  // 3.0-5.8e-4 at h = 1e-4 and 1.7-2.8e-4 at h = 1e-5, so about 3e-4; the bound is three times
+  // that. Without saltation the tangent is off by 4.7-9.6e-3, 17-58 times more.
   const FullModel m = snapping_model();
   const IntegratorSettings s = settings(1e-12);
   const double t_begin = 3400.0, t_end = 3420.0, h = 1e-5;
@@ -251,10 +251,12 @@ TEST_CASE("full model: across snaps the tangent flow with saltation is the flow 
 TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two trajectories", "[full][lyapunov]") {
   // Second method: two trajectories d0 = 1e-6 apart (state units), which see the true
   // non-smooth flow. Measured over 1 + 10 orbits: 5.94e-3 ± 1.04e-3 1/s by the tangent flow at
-  // 1e-8 (6.14e-3 at 1e-9), 6.30e-3 ± 0.39e-3 by two trajectories at 1e-10 (2.9e-3 at d0 =
-  // 1e-2, 4.8e-3 at 1e-4: larger separations leave the linear regime at the snaps). Without
-  // saltation the tangent flow gave 1.0e-3, five standard errors off. The bound is three
-  // standard errors of the difference (batch means, lyapunov.hpp).
+  // 1e-8 (6.14e-3 at 1e-9), 6.30e-3 ± 0.39e-3 by two trajectories at 1e-10 (at 1e-9: 2.9e-3 at
+  // d0 = 1e-2, 4.8e-3 at 1e-4: larger separations leave the linear regime at the snaps).
+  // Without saltation the tangent flow gave 1.0e-3, five standard errors off. The bound is
+  // three standard errors of the difference (batch means, lyapunov.hpp). The tangent run also
+  // passes steps too short to move t, from which its controller recovers: the integrator's
+  // stall check must let it through.
   const FullModel m = snapping_model();
   const double T = m.parameters().orbit.period();
   const State x0 = m.initial_state(0.0, 0.0);

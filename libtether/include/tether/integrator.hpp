@@ -360,9 +360,12 @@ struct CountingSystem {
 // bracketed by bisection on the dense output to adjacent doubles (lo, hi], and the step ends
 // at hi: current_time() and current_state() are hi and the state there, before the jump,
 // and state_at stays valid up to hi. The next step() continues from
-// jump(state(lo), lo, state(hi), hi). A switch that changes side twice within one step is
-// not seen; the step-size control keeps steps short next to the switches of the tether model
-// (its RHS kinks or jumps there).
+// jump(state(lo), lo, state(hi), hi), as does a restart() within (lo, hi]; initialize()
+// drops the jump, and a state read at hi with state_at is the one before it. A switch that
+// changes side twice within one step is not seen; the step-size control keeps steps short
+// next to the switches of the tether model (its RHS kinks or jumps there). A system that
+// slides along a switch (the field pointing into it from both sides) would be cut at every
+// step; the tether model's switches are crossed, not slid along.
 template <System S>
 class DenseIntegrator {
  public:
@@ -370,7 +373,8 @@ class DenseIntegrator {
       : system_(system), settings_(settings), stepper_(detail::make_alternative<Steppers>(settings)) {}
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
-  // new integrator would, whatever the step-size memory of the run before.
+  // new integrator would, whatever the step-size memory of the run before. A pending state
+  // jump is dropped.
   void initialize(const State& x, double t) { start(x, t, settings_.initial_step); }
 
   // Continues from (x, t), a state changed between steps (renormalised tangent vectors): as
@@ -380,9 +384,7 @@ class DenseIntegrator {
   void restart(const State& x, double t) {
     if constexpr (HasStateJumps<S>) {
       if (jump_pending_ && t > before_time_) {
-        jumped_ = x;
-        system_.jump(before_, before_time_, event_state_, event_time_, jumped_);
-        start(jumped_, t, last_step());
+        start(jumped(x), t, last_step());
         return;
       }
     }
@@ -411,10 +413,11 @@ class DenseIntegrator {
     if (current_time_ != previous_time_) {
       stalled_steps_ = 0;
     } else if (++stalled_steps_ >= max_stalled_steps) {
-      char text[200];
+      char text[256];
       std::snprintf(text, sizeof text,
                     "the step size stayed below the spacing of doubles at t for %ld steps (%.3g s): the error "
-                    "control cannot pass a discontinuity at this tolerance",
+                    "control cannot pass a discontinuity at this tolerance (integrator.rtol, atol, "
+                    "tangent_tolerance)",
                     max_stalled_steps, last_step());
       throw IntegrationError(current_time_, text);
     }
@@ -482,7 +485,9 @@ class DenseIntegrator {
                        : std::visit([](const auto& st) { return st.current_time_step(); }, stepper_);
   }
   // See the class comment: bracket the first change of a switch's side, end the step there.
+  // A step that did not move t is left to the stall check: there is no interval to bisect.
   void end_at_switch() {
+    if (current_time_ == previous_time_) return;
     as_integration_error([&] {
       if (system_.switch_sides(current_state()) == sides_) return;
       double lo = previous_time_, hi = current_time_;
@@ -494,18 +499,24 @@ class DenseIntegrator {
       state_at(hi, event_state_);
       before_time_ = lo;
       event_time_ = current_time_ = hi;
-      sides_ = system_.switch_sides(event_state_);
-      jump_pending_ = true;
+      jump_pending_ = true;  // sides_ follows in start(), from the jumped state
     });
   }
-  // Continues from the jumped state at the end of a step that end_at_switch cut short.
+  // x with the pending jump applied (x is the state at the switch: event_state_ or the
+  // caller's, renormalised).
+  const State& jumped(const State& x) {
+    jumped_ = x;
+    as_integration_error([&] { system_.jump(before_, before_time_, event_state_, event_time_, jumped_); });
+    return jumped_;
+  }
+  // Continues from the jumped state at the end of a step that end_at_switch cut short, within
+  // the same step budget and stall count.
   void continue_after_jump() {
     if (!jump_pending_) return;
-    jumped_ = event_state_;
-    as_integration_error([&] { system_.jump(before_, before_time_, event_state_, event_time_, jumped_); });
-    const long steps = steps_;
-    start(jumped_, event_time_, last_step());
+    const long steps = steps_, stalled = stalled_steps_;
+    start(jumped(event_state_), event_time_, last_step());
     steps_ = steps;
+    stalled_steps_ = stalled;
   }
   WorkCounters stepper_work() const {
     return std::visit(

@@ -112,7 +112,8 @@ concept HasStateCheck = System<S> && requires(const S& s, const State& x, double
 
 // A non-smooth system may list its switching functions at x: elements with a double `value`
 // whose sign changes where the RHS changes branch (a kink or a jump), so that event-aware
-// code can locate the switches as roots (the full tether model: forces::Switch).
+// code can locate the switches as roots (the full tether model: forces::Switch). The list has
+// the same length and order at every x.
 template <class S>
 concept HasSwitches = System<S> && requires(const S& s, const State& x) {
   { s.switches(x).front().value } -> std::convertible_to<double>;

@@ -24,7 +24,7 @@
 // edge. The tangent flow uses the Jacobian of the branch active at x, and for a system that
 // declares its switches (HasSwitches: the full model) the saltation matrix at every switch
 // (tangent.hpp), located on the dense output. Without it the full model's λ1 at e = 0.3625,
-// where segments snap taut ~900 times an orbit, moved tenfold with the tolerance (1.0e-3 1/s
+// where segments snap taut 780-910 times an orbit, moved tenfold with the tolerance (1.0e-3 1/s
 // at 1e-8); with it, 5.9e-3 at 1e-8 and 6.1e-3 at 1e-9, as two trajectories give (README,
 // "Switches: saltation"). The reduced spring's RHS is continuous, so its saltation is the
 // identity. The two-trajectory method sees the true non-smooth flow and is the cross-check;

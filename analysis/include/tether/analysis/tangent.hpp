@@ -33,7 +33,8 @@
 // surface g(x) = 0 where the vector field jumps from f⁻ to f⁺, the derivative of the flow map
 // is not the solution of Q' = J Q alone: it jumps by the saltation matrix (Aizerman &
 // Gantmacher 1958; Leine & Nijmeijer, Dynamics and Bifurcations of Non-smooth Mechanical
-// Systems, 2004, §3.4),
+// Systems, 2004; Kong, Payne, Zhu & Johnson 2023, arXiv:2306.06862, with the identity as
+// reset map),
 //     Q⁺ = S Q⁻,   S = I + (f⁺ − f⁻) ∇gᵀ / (∇g · f⁻),
 // from where the perturbed trajectory meets the surface, δt = −∇g·δx / ∇g·f⁻. For such a
 // system the wrapper has state jumps (HasStateJumps): DenseIntegrator brackets the switch
@@ -42,8 +43,12 @@
 // max(|x_j|, fd_scale)). S is the identity where f is continuous (a kink, the clamp); for the
 // full model it is not where a stretching segment passes η = 1 (the damping's snap,
 // EA α_d ℓ̇/ℓ_e) or a node crosses the shadow's edge. Switches that change side within one
-// bracket (≈ 1e-11 s) count as one event, on the first one's surface; at a grazing crossing
-// (∇g · f⁻ = 0) no jump is applied.
+// bracket (one spacing of doubles at t: 4.5e-13 s at t = 3400 s, 1.5e-11 s at 1e5 s) count as
+// one event, on the surface of the first of them in the list; at a grazing crossing
+// (∇g · f⁻ = 0) no jump is applied. The full model's clamp switch also changes side in a
+// slack segment, where no branch changes: S is then the identity, at the cost of a cut step. jump()'s two RHS calls and 2n + 2 switch evaluations
+// are not in the integrator's work counters (at e = 0.3625, n = 5: about 3 100 switch events
+// an orbit, 780-910 of them snaps, against 7e5 counted RHS calls).
 //
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is
@@ -143,7 +148,7 @@ class TangentSystem {
     const auto g = [&](const State& x, double) { return static_cast<double>(system_.switches(x)[changed].value); };
     x_ = after.head(n_);
     State grad;
-    double dgdt = 0.0;  // the switches do not depend on t
+    double dgdt = 0.0;  // 0: the switches do not depend on t
     gradient(g, x_, t_after, fd_scale_, grad, dgdt);
     const State x_before = before.head(n_);
     State f_before(n_);
