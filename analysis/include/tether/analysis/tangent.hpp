@@ -46,9 +46,10 @@
 // bracket (one spacing of doubles at t: 4.5e-13 s at t = 3400 s, 1.5e-11 s at 1e5 s) count as
 // one event, on the surface of the first of them in the list; at a grazing crossing
 // (∇g · f⁻ = 0) no jump is applied. The full model's clamp switch also changes side in a
-// slack segment, where no branch changes: S is then the identity, at the cost of a cut step. jump()'s two RHS calls and 2n + 2 switch evaluations
-// are not in the integrator's work counters (at e = 0.3625, n = 5: about 3 100 switch events
-// an orbit, 780-910 of them snaps, against 7e5 counted RHS calls).
+// slack segment, where no branch changes: S is then the identity, at the cost of a cut step.
+// jump()'s two RHS calls and 2n + 2 switch evaluations are not in the integrator's work
+// counters (at e = 0.3625, n = 5: about 3 100 switch events an orbit, 780-910 of them snaps,
+// against 7e5 counted RHS calls).
 //
 // The evaluation reuses scratch vectors held in `mutable` members so that it does not
 // allocate per call. Concurrent calls on ONE instance are therefore not allowed; this is
