@@ -117,6 +117,38 @@ TEST_CASE("saltation: a step ends at the switch, and a restart there keeps the j
   }
 }
 
+// Two switches 1e-9 apart, crossed within one accepted step: x' = 1 and y' = c0, c1, c2 in
+// x < a, a < x < a + w, x > a + w. Then y(T) = y0 + c0 (a − x0) + c1 w + c2 (T − a − w + x0),
+// so ∂y(T)/∂x0 = c2 − c0: the two saltations add c1 − c0 and c2 − c1, and missing either
+// leaves c2 − c1 or c1 − c0.
+struct Layers {
+  struct Switch {
+    double value;
+  };
+  double a = 0.3, w = 1e-9;
+  Eigen::Vector3d c{0.5, -2.0, 1.5};
+  Eigen::Index dimension() const { return 2; }
+  // The branch is chosen from the switch values themselves (x > a + w would round differently).
+  void operator()(const State& x, State& dxdt, double) const {
+    const std::vector<Switch> s = switches(x);
+    dxdt[0] = 1.0;
+    dxdt[1] = s[1].value > 0.0 ? c[2] : s[0].value > 0.0 ? c[1] : c[0];
+  }
+  Matrix jacobian(const State&, double) const { return Matrix::Zero(2, 2); }
+  std::vector<Switch> switches(const State& x) const { return {{x[0] - a}, {x[0] - a - w}}; }
+};
+
+TEST_CASE("saltation: two switches in one step both jump, in the order of time", "[tangent][saltation]") {
+  const Layers field;
+  const TangentSystem<Layers> tangent(field, 2);
+  DenseIntegrator<TangentSystem<Layers>> integrator(tangent, settings());
+  integrator.initialize(tangent.pack(x0, Matrix::Identity(2, 2)), 0.0);
+  const Matrix q = tangent.tangent_part(flow(integrator, 1.0));
+  CHECK(std::abs(q(1, 0) - (field.c[2] - field.c[0])) < 1e-9);  // ∇g's rounding, as above
+  CHECK(std::abs(q(0, 0) - 1.0) < 1e-12);
+  CHECK((q.col(1) - Eigen::Vector2d(0.0, 1.0)).norm() < 1e-12);
+}
+
 // MEGNO's z = ∫ s d(ln|δ|)/ds gains t* ln(|Sδ|/|δ|) at the jump, and the finite-time λ1 is
 // ln|δ(T)|/T with |δ(0)| = 1: closed forms, from the vectors chaos_indicators starts with.
 // Tolerances: λ1 as Q above; z takes t* from the located switch, 1.5e-8 off, 6e-8 of t*.

@@ -113,7 +113,9 @@ concept HasStateCheck = System<S> && requires(const S& s, const State& x, double
 // A non-smooth system may list its switching functions at x: elements with a double `value`
 // whose sign changes where the RHS changes branch (a kink or a jump), so that event-aware
 // code can locate the switches as roots (the full tether model: forces::Switch). The list has
-// the same length and order at every x.
+// the same length and order at every x, and each value's sign must be the RHS's own branch
+// test, computed the same way (a value x − a − w against a test x > a + w can disagree by
+// rounding at the switch, and the jump there is then lost).
 template <class S>
 concept HasSwitches = System<S> && requires(const S& s, const State& x) {
   { s.switches(x).front().value } -> std::convertible_to<double>;
