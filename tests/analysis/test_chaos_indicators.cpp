@@ -174,15 +174,35 @@ TEST_CASE("chaos indicators: Skokos' ordered and chaotic Hénon–Heiles orbits 
     REQUIRE(r.status == Status::ok);
     CHECK(r.sali < 1e-8);  // Skokos' threshold of chaos
     CHECK(r.megno > 10.0);  // ⟨Y⟩ ≈ λ1 t/2 ≫ 2
-    // A second method: the spectrum over 10 T gives λ1 = 0.0520 ± 0.0018. Finite-time
-    // exponents over T = 2000 of this sticky orbit scatter by about 20% between runs that
-    // part after t ≈ 500 (the spectrum over T itself gives 0.042): 30% allows for that.
+    // A second method, the spectrum, on the same finite time. One run cannot be compared: over
+    // T = 2000 this sticky orbit's finite-time λ1 scatters by 0.014-0.015 between starts 1e-6
+    // apart (40% of its mean), and the mean, 0.035, lies below the long-run 0.052 (the
+    // spectrum over 10 T), as the orbit lingers near islands. So the two methods' means over
+    // 16 starts must agree within three combined standard errors (treated as independent,
+    // which overstates the spread: each pair shares its start). Measured: 0.25 and 0.77.
     LyapunovOptions lo;
     lo.count = 1;
-    lo.total_time = 10.0 * o.total_time;
-    const LyapunovResult spectrum = lyapunov_spectrum(hh, x0, 0.0, tight(), lo);
-    REQUIRE(spectrum.status == Status::ok);
-    CHECK(std::abs(r.lyapunov - spectrum.exponents[0]) < 0.3 * spectrum.exponents[0]);
+    lo.total_time = o.total_time;
+    lo.renormalisation_interval = o.renormalisation_interval;
+    const int starts = 16;
+    Eigen::ArrayXd by_megno(starts), by_spectrum(starts);
+    for (int j = 0; j < starts; ++j) {
+      const State start = HenonHeiles::on_section(0.125, -0.016 + 1e-6 * j, 0.0);
+      const ChaosResult run = chaos_indicators(hh, start, 0.0, tight(), o);
+      const LyapunovResult spectrum = lyapunov_spectrum(hh, start, 0.0, tight(), lo);
+      REQUIRE(run.status == Status::ok);
+      REQUIRE(spectrum.status == Status::ok);
+      by_megno[j] = run.lyapunov;
+      by_spectrum[j] = spectrum.exponents[0];
+    }
+    const auto standard_error = [&](const Eigen::ArrayXd& v) {
+      return std::sqrt((v - v.mean()).square().sum() / (starts - 1) / starts);
+    };
+    INFO("MEGNO's run " << by_megno.mean() << " ± " << standard_error(by_megno) << ", spectrum "
+                        << by_spectrum.mean() << " ± " << standard_error(by_spectrum));
+    CHECK(by_megno[0] == r.lyapunov);
+    CHECK(std::abs(by_megno.mean() - by_spectrum.mean()) <
+          3.0 * std::hypot(standard_error(by_megno), standard_error(by_spectrum)));
   }
 }
 

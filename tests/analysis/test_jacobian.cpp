@@ -150,6 +150,31 @@ TEST_CASE("tangent system: x' = f(x), Q' = J Q, with analytic or finite-differen
   CHECK_THROWS_WITH(TangentSystem<Rossler>(rossler, 4), "tangent vector count k = 4 is outside [1, 3]");
 }
 
+TEST_CASE("tangent flow: the step sequence does not depend on the tangent vectors' scale", "[jacobian][tangent]") {
+  // Q' = J Q is linear: Q0 scaled by 2^30 (exact in binary) must give the same steps and
+  // 2^30 Q, bit for bit, because the error measure takes each column relative to its norm
+  // (integrator.hpp, ErrorChecker). Against a fixed atol the grown columns took other steps.
+  const Lorenz lorenz;
+  const TangentSystem<Lorenz> tangent(lorenz, 2);
+  const State x = (State(3) << 1.0, 1.0, 20.0).finished();
+  const Matrix q = (Matrix(3, 2) << 1.0, 0.0, 0.0, 1.0, 0.0, 0.0).finished();
+  const double scale = std::ldexp(1.0, 30);
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-10;
+  DenseIntegrator<TangentSystem<Lorenz>> unit(tangent, tangent_settings(s, tangent)),
+      grown(tangent, tangent_settings(s, tangent));
+  unit.initialize(tangent.pack(x, q), 0.0);
+  grown.initialize(tangent.pack(x, scale * q), 0.0);
+  while (unit.current_time() < 2.0) {
+    unit.step();
+    grown.step();
+    REQUIRE(grown.current_time() == unit.current_time());
+  }
+  CHECK(tangent.state_part(grown.current_state()) == tangent.state_part(unit.current_state()));
+  CHECK(tangent.tangent_part(grown.current_state()) == scale * tangent.tangent_part(unit.current_state()));
+  CHECK(grown.counters().rejected_steps == unit.counters().rejected_steps);
+}
+
 TEST_CASE("tangent system forwards the base section", "[jacobian][tangent]") {
   const HarmonicOscillator osc{2.0};
   const TangentSystem<HarmonicOscillator> tangent(osc, 1);

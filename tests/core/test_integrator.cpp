@@ -368,6 +368,70 @@ TEST_CASE("ErrorChecker: the tangent tolerance measures the trailing components 
   }
 }
 
+TEST_CASE("ErrorChecker: a tangent block is measured per column, relative to the column's norm", "[integrator]") {
+  // Oracle: Odeint's default checker on each column of Q divided by its 2-norm (at the
+  // trajectory's atol and rtol), and on the trailing components at the tangent tolerance, so
+  // that scaling a column scales its tolerance. n = 4 states, k = 3 columns, 2 trailing
+  // components, in both layouts; the measure divides in another order than the reference,
+  // hence a relative bound of a few roundings.
+  namespace odeint = boost::numeric::odeint;
+  using Catch::Matchers::WithinRel;
+  using Reference = odeint::default_error_checker<double, odeint::vector_space_algebra, odeint::default_operations>;
+  const Eigen::Index n = 4, k = 3;
+  odeint::vector_space_algebra algebra;
+  std::srand(12);
+  for (const bool transposed : {false, true}) {
+    for (const double tangent_tolerance : {0.0, 1e-5}) {
+      IntegratorSettings s;
+      s.atol = 1e-9;
+      s.rtol = 1e-7;
+      s.tangent_offset = n;
+      s.tangent_count = k;
+      s.tangent_transposed = transposed;
+      s.tangent_tolerance = tangent_tolerance;
+      const ErrorChecker checker(s);
+      const double t_atol = tangent_tolerance > 0.0 ? tangent_tolerance : s.atol;
+      const double t_rtol = tangent_tolerance > 0.0 ? tangent_tolerance : s.rtol;
+      const Reference head(s.atol, s.rtol), tail(t_atol, t_rtol);
+      for (int trial = 0; trial < 20; ++trial) {
+        const Eigen::Index size = n + n * k + 2;
+        State x = State::Random(size), dxdt = State::Random(size), err = State::Random(size) * 1e-6;
+        x.segment(n, n * k) *= 1e6 * (1.0 + trial);  // grown columns: atol alone would be negligible
+        const double dt = 0.37;
+        State x_h = x.head(n), f_h = dxdt.head(n), e_h = err.head(n);
+        double expected = head.error(algebra, x_h, f_h, e_h, dt);
+        for (Eigen::Index c = 0; c < k; ++c) {
+          State xc(n), fc(n), ec(n);
+          for (Eigen::Index i = 0; i < n; ++i) {
+            const Eigen::Index at = n + (transposed ? c + k * i : i + n * c);
+            xc[i] = x[at];
+            fc[i] = dxdt[at];
+            ec[i] = err[at];
+          }
+          const double norm = xc.norm();
+          State xs = xc / norm, fs = fc / norm, es = ec / norm;
+          expected = std::max(expected, head.error(algebra, xs, fs, es, dt));
+        }
+        State x_t = x.tail(2), f_t = dxdt.tail(2), e_t = err.tail(2);
+        expected = std::max(expected, tail.error(algebra, x_t, f_t, e_t, dt));
+        const double measured = checker.error(algebra, x, dxdt, err, dt);
+        CHECK_THAT(measured, WithinRel(expected, 1e-14));
+        // The block scaled by 2^30 (exact in binary) is measured the same, bit for bit.
+        State x2 = x, f2 = dxdt, e2 = err;
+        for (State* v : {&x2, &f2, &e2}) v->segment(n, n * k) *= std::ldexp(1.0, 30);
+        CHECK(checker.error(algebra, x2, f2, e2, dt) == measured);
+        // A zero block (a zero error too) measures 0 there, not 0/0.
+        x.segment(n, n * k).setZero();
+        err.segment(n, n * k).setZero();
+        State x_z = x.head(n), f_z = dxdt.head(n), e_z = err.head(n), x_zt = x.tail(2), f_zt = dxdt.tail(2),
+              e_zt = err.tail(2);
+        CHECK(checker.error(algebra, x, dxdt, err, dt) ==
+              std::max(head.error(algebra, x_z, f_z, e_z, dt), tail.error(algebra, x_zt, f_zt, e_zt, dt)));
+      }
+    }
+  }
+}
+
 TEST_CASE("PI step control: the step settles where err = ρ and does not grow after a rejection", "[integrator]") {
   // Oracle: the closed form h_new/h = (ρ/err)^(0.3/q) (err_prev/err)^(0.4/q), q = 5.
   using Catch::Matchers::WithinRel;

@@ -233,10 +233,10 @@ TEST_CASE("full model: across snaps the tangent flow with saltation is the flow 
   REQUIRE(snaps >= 6);
 
   const TangentSystem<FullModel> tangent(m, k);
-  const Matrix q = tangent.tangent_part(flow(tangent, tangent.pack(x, v), t_begin, t_end, tangent_settings(s, n)));
+  const Matrix q = tangent.tangent_part(flow(tangent, tangent.pack(x, v), t_begin, t_end, tangent_settings(s, tangent)));
   const WithoutSwitches hidden{&m};
   const TangentSystem<WithoutSwitches> plain(hidden, k);
-  const Matrix q_plain = plain.tangent_part(flow(plain, plain.pack(x, v), t_begin, t_end, tangent_settings(s, n)));
+  const Matrix q_plain = plain.tangent_part(flow(plain, plain.pack(x, v), t_begin, t_end, tangent_settings(s, plain)));
   for (Eigen::Index j = 0; j < k; ++j) {
     const State plus = x + h * v.col(j), minus = x - h * v.col(j);
     const State difference = (flow(m, plus, t_begin, t_end, s) - flow(m, minus, t_begin, t_end, s)) / (2.0 * h);
@@ -250,13 +250,14 @@ TEST_CASE("full model: across snaps the tangent flow with saltation is the flow 
 
 TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two trajectories", "[full][lyapunov]") {
   // Second method: two trajectories d0 = 1e-6 apart (state units), which see the true
-  // non-smooth flow. Measured over 1 + 10 orbits: 5.94e-3 ± 1.04e-3 1/s by the tangent flow at
-  // 1e-8 (6.14e-3 at 1e-9), 6.30e-3 ± 0.39e-3 by two trajectories at 1e-10 (at 1e-9: 2.9e-3 at
-  // d0 = 1e-2, 4.8e-3 at 1e-4: larger separations leave the linear regime at the snaps).
-  // Without saltation the tangent flow gave 1.0e-3, five standard errors off. The bound is
-  // three standard errors of the difference (batch means, lyapunov.hpp). The tangent run also
-  // passes steps too short to move t, from which its controller recovers: the integrator's
-  // stall check must let it through.
+  // non-smooth flow. Measured over 1 + 10 orbits: by the tangent flow 6.72e-3 ± 1.16e-3 1/s at
+  // 1e-10 (7.04e-3 at 1e-8, 5.45e-3 at 1e-9), by two trajectories 6.30e-3 ± 0.39e-3 at 1e-10
+  // (at 1e-9: 2.9e-3 at d0 = 1e-2, 4.8e-3 at 1e-4: larger separations leave the linear regime
+  // at the snaps). Without saltation the tangent flow gave 1.0e-3 at 1e-8, five standard
+  // errors off. The bound is three standard errors of the difference (batch means,
+  // lyapunov.hpp). At 1e-10 the tangent vectors grow to 1e9 between renormalisations: against
+  // a fixed atol this run stalled at t = 8.2-10.2e4 s on steps below the spacing of doubles
+  // (the error measure per column, integrator.hpp, is what lets it through).
   const FullModel m = snapping_model();
   const double T = m.parameters().orbit.period();
   const State x0 = m.initial_state(0.0, 0.0);
@@ -265,7 +266,7 @@ TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two tra
   o.transient_time = T;
   o.total_time = 10.0 * T;
   o.renormalisation_interval = T / 20.0;
-  const LyapunovResult tangent = lyapunov_spectrum(m, x0, 0.0, settings(1e-8), o);
+  const LyapunovResult tangent = lyapunov_spectrum(m, x0, 0.0, settings(1e-10), o);
   TwoTrajectoryOptions p;
   p.transient_time = o.transient_time;
   p.total_time = o.total_time;

@@ -60,7 +60,10 @@ TEST_CASE("a map's coordinates, shape and units, opened by xarray", "[sweeps][ma
                "assert ds.orbit_eccentricity.attrs['units'] == '-' and ds.initial_pitch.attrs['units'] == 'rad'; "
                "assert (ds.status.values == 0).all(), ds.message.values; "
                "assert np.isfinite(ds.megno.values).all() and np.isfinite(ds.sali.values).all(); "
-               "assert (ds.max_pitch.values >= 0.01 - 1e-12).all(); "
+               // max |θ| is read at the steps: it may miss a turning point of amplitude 0.01
+               // by 0.01 ω² h²/8, 1e-5 of it for steps up to 4.6 s (ω = √3 n; the steps here
+               // average 1.2 s).
+               "assert (ds.max_pitch.values >= 0.01 * (1 - 1e-5)).all(); "
                "assert ds.attrs['x'] == 'orbit.eccentricity' and ds.attrs['y'] == 'initial.pitch'"));
 }
 

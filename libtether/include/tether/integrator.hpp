@@ -54,13 +54,18 @@ struct IntegratorSettings {
   double initial_step = 1e-2;  // first trial step [s]
   StepperKind stepper = StepperKind::dopri5;
   long max_steps = 100000000;  // step budget of one integration (from initialize() on)
-  // The components from index tangent_offset on (the tangent columns of the variational
-  // equations, and for the chaos indicators MEGNO's two integrals after them; set by
-  // analysis/tangent.hpp's tangent_settings) are measured against tangent_tolerance, as both
-  // atol and rtol, when both are > 0; otherwise against atol and rtol like the rest (every
-  // integration that is not of a tangent flow, whose state has no such components).
+  // The tangent block of a variational flow's state (set by analysis/tangent.hpp's
+  // tangent_settings): from index tangent_offset = n on, the tangent_count columns of Q
+  // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed; the components after it
+  // (the chaos indicators' MEGNO integrals) are measured as the trajectory's. Q' = J Q is
+  // linear, so a column's error is measured against the column's own size: per component
+  // atol ‖Q_c‖₂ + rtol (|Q_ic| + h |Q'_ic|), with ‖Q_c‖₂ at the step's start (ErrorChecker).
+  // tangent_tolerance > 0 replaces atol and rtol for every component from tangent_offset on.
+  // Every integration that is not of a tangent flow leaves these at 0.
   double tangent_tolerance = 0.0;
   Eigen::Index tangent_offset = 0;
+  Eigen::Index tangent_count = 0;
+  bool tangent_transposed = false;
 };
 
 class IntegrationError : public std::runtime_error {
@@ -95,8 +100,12 @@ inline double max_step_or_inf(const IntegratorSettings& s) {
 // Odeint's default error check, max_i |err_i| / (atol + rtol (|x_i| + |dt| |dx_i/dt|)), with
 // the same operations in the same order (hence the same bits) on Eigen arrays. Odeint's
 // generic version copies three state vectors per step (its get_unit_value returns by value):
-// three heap allocations per step, 10% of a reduced-model sweep. With the settings' tangent
-// tolerance the components from tangent_offset on use it for atol and rtol.
+// three heap allocations per step, 10% of a reduced-model sweep. A tangent flow's block
+// (IntegratorSettings::tangent_offset) is measured column by column, with atol scaled by the
+// column's norm, so that the test does not change when a column is scaled: the columns
+// grow like e^(λ t) between renormalisations (to 1e9 at e = 0.3625), and against a fixed atol
+// the components of a grown column that pass near 0 asked for steps below the spacing of
+// doubles at t where J jumps (README, "Switches: saltation").
 class ErrorChecker {
  public:
   using value_type = double;
@@ -105,19 +114,27 @@ class ErrorChecker {
 
   ErrorChecker(double atol, double rtol) : atol_(atol), rtol_(rtol) {}
   explicit ErrorChecker(const IntegratorSettings& s) : atol_(s.atol), rtol_(s.rtol) {
-    if (s.tangent_tolerance > 0.0 && s.tangent_offset > 0) {
+    if (s.tangent_offset > 0) {
       split_ = s.tangent_offset;
-      tangent_tol_ = s.tangent_tolerance;
+      count_ = s.tangent_count;
+      transposed_ = s.tangent_transposed;
+      const bool own = s.tangent_tolerance > 0.0;
+      tangent_atol_ = own ? s.tangent_tolerance : s.atol;
+      tangent_rtol_ = own ? s.tangent_tolerance : s.rtol;
     }
   }
   template <class Algebra>
   double error(Algebra&, const State& x_old, const State& dxdt_old, const State& x_err, double dt) const {
     const double abs_dt = std::abs(dt);
-    const Eigen::Index head = std::min<Eigen::Index>(split_, x_err.size()), tail = x_err.size() - head;
+    const Eigen::Index size = x_err.size(), head = std::min(split_, size);
+    const Eigen::Index block = std::min(count_ * split_, size - head), tail = size - head - block;
     double e = measure(x_old.head(head), dxdt_old.head(head), x_err.head(head), abs_dt, atol_, rtol_);
+    if (block > 0 && block == count_ * split_) {
+      e = std::max(e, measure_columns(x_old.data() + head, dxdt_old.data() + head, x_err.data() + head, abs_dt));
+    }
     if (tail > 0) {
-      e = std::max(e, measure(x_old.tail(tail), dxdt_old.tail(tail), x_err.tail(tail), abs_dt, tangent_tol_,
-                              tangent_tol_));
+      e = std::max(e, measure(x_old.tail(tail), dxdt_old.tail(tail), x_err.tail(tail), abs_dt, tangent_atol_,
+                              tangent_rtol_));
     }
     return e;
   }
@@ -128,9 +145,63 @@ class ErrorChecker {
     return (x_err.array().abs() / (atol + rtol * (x_old.array().abs() + abs_dt * dxdt_old.array().abs())))
         .maxCoeff();
   }
+  // Q's columns are contiguous (n × k), or, transposed (k × n), each state component's k
+  // values are. The loops follow the storage, so that they vectorise: the columns of Q one by
+  // one; for a transposed Q of k = 1, 2 or 4 columns (the chaos indicators' and the common
+  // λ1 runs), as rows of 4, component i belonging to column i mod k; for larger k, each state
+  // component's k values against the k columns' atol. A zero column (its error is zero too)
+  // is measured against atol.
+  double measure_columns(const double* x, const double* dxdt, const double* err, double abs_dt) const {
+    const Eigen::Index n = split_, k = count_;
+    using Flat = Eigen::Map<const Eigen::ArrayXd>;
+    double worst = 0.0;
+    if (!transposed_) {
+      for (Eigen::Index c = 0; c < k; ++c) {
+        const Flat q(x + c * n, n), dq(dxdt + c * n, n), e(err + c * n, n);
+        const double atol = column_atol(q.matrix().squaredNorm());
+        worst = std::max(worst, (e.abs() / (atol + tangent_rtol_ * (q.abs() + abs_dt * dq.abs()))).maxCoeff());
+      }
+      return worst;
+    }
+    const Eigen::Index size = n * k;
+    if (4 % k == 0) {
+      const Eigen::Index body = size / 4 * 4;
+      const auto quad = [](const double* p) { return Eigen::Array4d::Map(p); };
+      Eigen::Array4d sums = Eigen::Array4d::Zero();
+      for (Eigen::Index i = 0; i < body; i += 4) sums += quad(x + i).square();
+      std::array<double, 4> squares{};
+      for (int r = 0; r < 4; ++r) squares[r % k] += sums[r];
+      for (Eigen::Index i = body; i < size; ++i) squares[i % k] += x[i] * x[i];
+      Eigen::Array4d atol;
+      for (int r = 0; r < 4; ++r) atol[r] = column_atol(squares[r % k]);
+      Eigen::Array4d ratio = Eigen::Array4d::Zero();
+      for (Eigen::Index i = 0; i < body; i += 4) {
+        ratio = ratio.max(quad(err + i).abs() /
+                          (atol + tangent_rtol_ * (quad(x + i).abs() + abs_dt * quad(dxdt + i).abs())));
+      }
+      worst = ratio.maxCoeff();
+      for (Eigen::Index i = body; i < size; ++i) {
+        worst = std::max(worst, std::abs(err[i]) / (atol[i % 4] + tangent_rtol_ * (std::abs(x[i]) + abs_dt * std::abs(dxdt[i]))));
+      }
+      return worst;
+    }
+    using Block = Eigen::Map<const Eigen::ArrayXXd>;
+    const Block q(x, k, n), dq(dxdt, k, n), e(err, k, n);
+    column_atol_ = q.square().rowwise().sum();
+    for (Eigen::Index c = 0; c < k; ++c) column_atol_[c] = column_atol(column_atol_[c]);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      worst = std::max(worst, (e.col(i).abs() / (column_atol_ + tangent_rtol_ * (q.col(i).abs() + abs_dt * dq.col(i).abs())))
+                                  .maxCoeff());
+    }
+    return worst;
+  }
+  double column_atol(double squared_norm) const { return tangent_atol_ * (squared_norm > 0.0 ? std::sqrt(squared_norm) : 1.0); }
   double atol_, rtol_;
   Eigen::Index split_ = std::numeric_limits<Eigen::Index>::max();
-  double tangent_tol_ = 0.0;
+  Eigen::Index count_ = 0;
+  bool transposed_ = false;
+  double tangent_atol_ = 0.0, tangent_rtol_ = 0.0;
+  mutable Eigen::ArrayXd column_atol_;  // scratch: atol ‖Q_c‖₂ per column
 };
 
 // Step-size control: Gustafsson's PI controller (Gustafsson, ACM TOMS 17, 1991; Hairer &

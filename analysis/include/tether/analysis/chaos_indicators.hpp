@@ -146,7 +146,7 @@ ChaosResult chaos_indicators(const S& sys, const State& x0, double t0, const Int
   const TangentSystem<S>& tangent = megno.tangent();
   const Eigen::Index k = tangent.tangent_count();
   const Eigen::Index m = tangent.dimension();
-  DenseIntegrator<detail::MegnoSystem<S>> integrator(megno, tangent_settings(settings, n));
+  DenseIntegrator<detail::MegnoSystem<S>> integrator(megno, tangent_settings(settings, tangent));
   State y = State::Zero(m + 2);
   y.head(m) = tangent.pack(x, detail::generic_orthonormal(n, k));
 

@@ -319,7 +319,7 @@ LyapunovResult lyapunov_spectrum(const S& sys, const State& x0, double t0, const
   if (!detail::run_transient(sys, x, t, options.transient_time, settings, result, options.progress)) return result;
 
   const TangentSystem<S> tangent(sys, k, options.fd_scale);
-  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, n));
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, tangent));
   State y = tangent.pack(x, detail::generic_orthonormal(n, k));
   detail::BlockRecorder recorder(blocks, k, tau, options.history_stride);
   detail::run_blocks(integrator, y, t, blocks, tau, n, k, recorder, options.progress, result,

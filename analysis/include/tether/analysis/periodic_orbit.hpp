@@ -215,7 +215,7 @@ Segment flow_segment(const S& sys, const State& x, double t_begin, double t_end,
   Segment seg;
   const Eigen::Index n = sys.dimension();
   const TangentSystem<S> tangent(sys, n, opt.fd_scale);
-  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, n));
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, tangent));
   try {
     integrator.initialize(tangent.pack(x, Matrix::Identity(n, n)), t_begin);
     State y;
@@ -245,7 +245,7 @@ Segment flow_to_section(const S& sys, const State& x, double t_begin, double t_e
     return static_cast<double>(g(head, t));
   };
   using GT = std::decay_t<decltype(g_tangent)>;
-  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, n));
+  DenseIntegrator<TangentSystem<S>> integrator(tangent, tangent_settings(settings, tangent));
   try {
     integrator.initialize(tangent.pack(x, Matrix::Identity(n, n)), t_begin);
     SectionScanner<TangentSystem<S>, GT> scanner(integrator, g_tangent, opt.direction);

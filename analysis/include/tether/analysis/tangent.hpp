@@ -15,8 +15,13 @@
 // Poincaré machinery can run on the tangent flow too.
 //
 // Step-size control sees every component of y, the tangent columns included: by default the
-// integrator keeps Q as accurate as x, per component atol + rtol (|Q_ij| + h |Q'_ij|), and with
-// integrator.tangent_tolerance (tangent_settings below) at that tolerance instead. For the
+// integrator keeps Q as accurate as x, per component atol ‖Q_j‖₂ + rtol (|Q_ij| + h |Q'_ij|),
+// and with integrator.tangent_tolerance (tangent_settings below) at that tolerance instead.
+// atol is scaled by the column's norm because Q' = J Q is linear: a column's scale is
+// arbitrary (unit after each renormalisation, e^(λt) between), and the test should not
+// change with it. Against a fixed atol, a column grown to 1e9 (e = 0.3625, rtol = atol =
+// 1e-10) had its components near 0 ask for steps below the spacing of doubles at t where J
+// jumps, and the run stalled; after each renormalisation the two measures agree. For the
 // full tether model at rtol = atol = 1e-10 the default costs 4.8× (k = 2) to 5.2× (k = n) the
 // flow's steps (`tether bench`; results/BENCHMARKS.md): the damped axial modes, which the
 // trajectory leaves at rest and so steps over at its stability limit, are excited in Q and
@@ -68,13 +73,6 @@
 #include "tether/system.hpp"
 
 namespace tether::analysis {
-
-// The settings that integrate a TangentSystem of an n-dimensional system: its tangent
-// columns, the components from n on, get settings.tangent_tolerance when it is set.
-inline IntegratorSettings tangent_settings(IntegratorSettings settings, Eigen::Index n) {
-  settings.tangent_offset = n;
-  return settings;
-}
 
 template <System S>
 class TangentSystem {
@@ -215,5 +213,16 @@ class TangentSystem {
   mutable Matrix j_;
   mutable DirectionalWorkspace work_;
 };
+
+// The settings that integrate a TangentSystem: its tangent block's place and layout, for the
+// column-relative error measure (IntegratorSettings::tangent_offset) and
+// settings.tangent_tolerance.
+template <System S>
+IntegratorSettings tangent_settings(IntegratorSettings settings, const TangentSystem<S>& tangent) {
+  settings.tangent_offset = tangent.base_dimension();
+  settings.tangent_count = tangent.tangent_count();
+  settings.tangent_transposed = TangentSystem<S>::transposed;
+  return settings;
+}
 
 }  // namespace tether::analysis
