@@ -165,3 +165,33 @@ TEST_CASE("saltation: MEGNO and the finite-time exponent see the jump", "[chaos]
   CHECK(r.lyapunov == Approx(growth / T).epsilon(1e-9));
   CHECK(r.megno_instant == Approx(2.0 * t_switch * growth / T).epsilon(1e-6));
 }
+
+// The same jump when a renormalisation falls inside the switch's bracket (lo, hi]: the first
+// block ends at hi, where the step was cut, and chaos_indicators restarts from the
+// renormalised vectors there, so the restart must apply the jump (DenseIntegrator::restart).
+// Two blocks of length hi: δ is unchanged in the first (J = 0), jumps to Sδ at the restart and
+// stays there, so λ1 = ln|Sδ|/(2 hi) and MEGNO's Y(2 hi) = 2 (hi ln|Sδ|)/(2 hi) = ln|Sδ|. A
+// restart that dropped the jump would give 0 for both. Tolerances as in the test above.
+TEST_CASE("saltation: MEGNO's jump at a renormalisation inside the switch's bracket", "[chaos][saltation]") {
+  const Refraction field;
+  const analysis::detail::MegnoSystem<Refraction> megno(field, 1.0, 0.0);
+  const IntegratorSettings s = tangent_settings(settings(), megno.tangent());
+  State y0 = State::Zero(megno.dimension());
+  y0.head(megno.tangent().dimension()) = megno.tangent().pack(x0, analysis::detail::generic_orthonormal(2, 2));
+  // The bracket's far end, from the same integration as chaos_indicators' first block.
+  DenseIntegrator<analysis::detail::MegnoSystem<Refraction>> probe(megno, s);
+  probe.initialize(y0, 0.0);
+  while (field.switches(probe.current_state().head(2))[0].value <= 0.0) probe.step();
+  const double hi = probe.current_time();
+  REQUIRE(std::abs(hi - field.crossing_time(x0)) < 1e-7);
+
+  ChaosOptions options;
+  options.total_time = 2.0 * hi;
+  options.renormalisation_interval = hi;
+  const ChaosResult r = chaos_indicators(field, x0, 0.0, settings(), options);
+  REQUIRE(r.status == Status::ok);
+  REQUIRE(r.blocks == 2);
+  const double growth = std::log((field.flow_derivative() * analysis::detail::generic_orthonormal(2, 2).col(0)).norm());
+  CHECK(r.lyapunov == Approx(growth / (2.0 * hi)).epsilon(1e-9));
+  CHECK(r.megno_instant == Approx(growth).epsilon(1e-9));
+}
