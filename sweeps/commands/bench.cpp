@@ -161,7 +161,7 @@ int bench(int argc, const char* const* argv) {
     const double duration = k == n ? c.output.duration / 20.0 : c.output.duration;
     long tangent_calls = 0;
     const Counted<analysis::TangentSystem<FullModel>> counted{&tangent, &tangent_calls};
-    integrate_observed(counted, y0, 0.0, duration, duration, integrator_settings(c),
+    integrate_observed(counted, y0, 0.0, duration, duration, analysis::tangent_settings(integrator_settings(c), tangent),
                        [](double, const State&) { return true; });
     tangents.push_back({k, ns_per_rhs(tangent, y0, k == n ? 200 : 20000), tangent_calls, duration});
   }

@@ -174,35 +174,30 @@ TEST_CASE("chaos indicators: Skokos' ordered and chaotic Hénon–Heiles orbits 
     REQUIRE(r.status == Status::ok);
     CHECK(r.sali < 1e-8);  // Skokos' threshold of chaos
     CHECK(r.megno > 10.0);  // ⟨Y⟩ ≈ λ1 t/2 ≫ 2
-    // A second method, the spectrum, on the same finite time. One run cannot be compared: over
-    // T = 2000 this sticky orbit's finite-time λ1 scatters by 0.014-0.015 between starts 1e-6
-    // apart (40% of its mean), and the mean, 0.035, lies below the long-run 0.052 (the
-    // spectrum over 10 T), as the orbit lingers near islands. So the two methods' means over
-    // 16 starts must agree within three combined standard errors (treated as independent,
-    // which overstates the spread: each pair shares its start). Measured: 0.25 and 0.77.
+    // A second method, the spectrum's QR code on the same finite time. One run cannot be
+    // compared: over T = 2000 this sticky orbit's finite-time λ1 scatters by 0.014-0.015
+    // between starts 1e-6 apart (40% of its mean), and the mean, 0.035, lies below the
+    // long-run 0.052 (the spectrum over 10 T), as the orbit lingers near islands. So over 16
+    // such starts the mean of the paired differences must be within three of its standard
+    // errors of 0 (measured: −1.4 of them; −0.45 with a fixed atol for the tangent columns).
     LyapunovOptions lo;
     lo.count = 1;
     lo.total_time = o.total_time;
     lo.renormalisation_interval = o.renormalisation_interval;
     const int starts = 16;
-    Eigen::ArrayXd by_megno(starts), by_spectrum(starts);
+    Eigen::ArrayXd difference(starts);
     for (int j = 0; j < starts; ++j) {
       const State start = HenonHeiles::on_section(0.125, -0.016 + 1e-6 * j, 0.0);
-      const ChaosResult run = chaos_indicators(hh, start, 0.0, tight(), o);
+      const ChaosResult run = j == 0 ? r : chaos_indicators(hh, start, 0.0, tight(), o);
       const LyapunovResult spectrum = lyapunov_spectrum(hh, start, 0.0, tight(), lo);
       REQUIRE(run.status == Status::ok);
       REQUIRE(spectrum.status == Status::ok);
-      by_megno[j] = run.lyapunov;
-      by_spectrum[j] = spectrum.exponents[0];
+      difference[j] = run.lyapunov - spectrum.exponents[0];
     }
-    const auto standard_error = [&](const Eigen::ArrayXd& v) {
-      return std::sqrt((v - v.mean()).square().sum() / (starts - 1) / starts);
-    };
-    INFO("MEGNO's run " << by_megno.mean() << " ± " << standard_error(by_megno) << ", spectrum "
-                        << by_spectrum.mean() << " ± " << standard_error(by_spectrum));
-    CHECK(by_megno[0] == r.lyapunov);
-    CHECK(std::abs(by_megno.mean() - by_spectrum.mean()) <
-          3.0 * std::hypot(standard_error(by_megno), standard_error(by_spectrum)));
+    const double mean = difference.mean();
+    const double standard_error = std::sqrt((difference - mean).square().sum() / (starts - 1) / starts);
+    INFO("mean difference " << mean << " ± " << standard_error);
+    CHECK(std::abs(mean) < 3.0 * standard_error);
   }
 }
 

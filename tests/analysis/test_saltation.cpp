@@ -171,7 +171,8 @@ TEST_CASE("saltation: MEGNO and the finite-time exponent see the jump", "[chaos]
 // renormalised vectors there, so the restart must apply the jump (DenseIntegrator::restart).
 // Two blocks of length hi: δ is unchanged in the first (J = 0), jumps to Sδ at the restart and
 // stays there, so λ1 = ln|Sδ|/(2 hi) and MEGNO's Y(2 hi) = 2 (hi ln|Sδ|)/(2 hi) = ln|Sδ|. A
-// restart that dropped the jump would give 0 for both. Tolerances as in the test above.
+// restart that dropped the jump would give 0 for both. Tolerances: λ1 as Q above; Y to 1e-9
+// too, since the jump's s is the block's end hi itself, not a located t* as above.
 TEST_CASE("saltation: MEGNO's jump at a renormalisation inside the switch's bracket", "[chaos][saltation]") {
   const Refraction field;
   const analysis::detail::MegnoSystem<Refraction> megno(field, 1.0, 0.0);

@@ -369,64 +369,83 @@ TEST_CASE("ErrorChecker: the tangent tolerance measures the trailing components 
 }
 
 TEST_CASE("ErrorChecker: a tangent block is measured per column, relative to the column's norm", "[integrator]") {
-  // Oracle: Odeint's default checker on each column of Q divided by its 2-norm (at the
-  // trajectory's atol and rtol), and on the trailing components at the tangent tolerance, so
-  // that scaling a column scales its tolerance. n = 4 states, k = 3 columns, 2 trailing
-  // components, in both layouts; the measure divides in another order than the reference,
-  // hence a relative bound of a few roundings.
+  // Oracle: Odeint's default checker on each column of Q divided by its 2-norm, at the
+  // tangent atol and rtol (the trajectory's, or the tangent tolerance), the head at the
+  // trajectory's and the 2 trailing components at the tangent's; the measure is their
+  // maximum. n = 3 and 5 states, k = 1-5 columns (the rows-of-4 path, its tail, and the
+  // general one), both layouts. The measure divides in another order than the reference:
+  // a relative bound of a few roundings. Scaling column c by 2^(10c) (exact in binary) must
+  // leave the block's measure unchanged bit for bit, which a mix-up of the layouts would not.
   namespace odeint = boost::numeric::odeint;
   using Catch::Matchers::WithinRel;
   using Reference = odeint::default_error_checker<double, odeint::vector_space_algebra, odeint::default_operations>;
-  const Eigen::Index n = 4, k = 3;
   odeint::vector_space_algebra algebra;
   std::srand(12);
-  for (const bool transposed : {false, true}) {
-    for (const double tangent_tolerance : {0.0, 1e-5}) {
-      IntegratorSettings s;
-      s.atol = 1e-9;
-      s.rtol = 1e-7;
-      s.tangent_offset = n;
-      s.tangent_count = k;
-      s.tangent_transposed = transposed;
-      s.tangent_tolerance = tangent_tolerance;
-      const ErrorChecker checker(s);
-      const double t_atol = tangent_tolerance > 0.0 ? tangent_tolerance : s.atol;
-      const double t_rtol = tangent_tolerance > 0.0 ? tangent_tolerance : s.rtol;
-      const Reference head(s.atol, s.rtol), tail(t_atol, t_rtol);
-      for (int trial = 0; trial < 20; ++trial) {
-        const Eigen::Index size = n + n * k + 2;
-        State x = State::Random(size), dxdt = State::Random(size), err = State::Random(size) * 1e-6;
-        x.segment(n, n * k) *= 1e6 * (1.0 + trial);  // grown columns: atol alone would be negligible
-        const double dt = 0.37;
-        State x_h = x.head(n), f_h = dxdt.head(n), e_h = err.head(n);
-        double expected = head.error(algebra, x_h, f_h, e_h, dt);
-        for (Eigen::Index c = 0; c < k; ++c) {
-          State xc(n), fc(n), ec(n);
-          for (Eigen::Index i = 0; i < n; ++i) {
-            const Eigen::Index at = n + (transposed ? c + k * i : i + n * c);
-            xc[i] = x[at];
-            fc[i] = dxdt[at];
-            ec[i] = err[at];
+  for (const Eigen::Index n : {3, 5}) {
+    for (Eigen::Index k = 1; k <= 5; ++k) {
+      for (const bool transposed : {false, true}) {
+        for (const double tangent_tolerance : {0.0, 1e-5}) {
+          IntegratorSettings s;
+          s.atol = 1e-9;
+          s.rtol = 1e-7;
+          s.tangent_offset = n;
+          s.tangent_count = k;
+          s.tangent_transposed = transposed;
+          s.tangent_tolerance = tangent_tolerance;
+          const ErrorChecker checker(s);
+          const double t_atol = tangent_tolerance > 0.0 ? tangent_tolerance : s.atol;
+          const double t_rtol = tangent_tolerance > 0.0 ? tangent_tolerance : s.rtol;
+          const Reference head(s.atol, s.rtol), tangent(t_atol, t_rtol);
+          const auto at = [&](Eigen::Index c, Eigen::Index i) { return n + (transposed ? c + k * i : i + n * c); };
+          const Eigen::Index size = n + n * k + 2;
+          const double dt = 0.37;
+          for (int trial = 0; trial < 5; ++trial) {
+            State x = State::Random(size) * 1e3, dxdt = State::Random(size), err = State::Random(size) * 1e-6;
+            for (Eigen::Index c = 0; c < k; ++c)  // columns of different sizes
+              for (Eigen::Index i = 0; i < n; ++i) x[at(c, i)] *= std::pow(10.0, static_cast<double>(c + trial));
+            State x_h = x.head(n), f_h = dxdt.head(n), e_h = err.head(n), x_t = x.tail(2), f_t = dxdt.tail(2),
+                  e_t = err.tail(2);
+            const double outside = std::max(head.error(algebra, x_h, f_h, e_h, dt), tangent.error(algebra, x_t, f_t, e_t, dt));
+            double block = 0.0;
+            for (Eigen::Index c = 0; c < k; ++c) {
+              State xc(n), fc(n), ec(n);
+              for (Eigen::Index i = 0; i < n; ++i) {
+                xc[i] = x[at(c, i)];
+                fc[i] = dxdt[at(c, i)];
+                ec[i] = err[at(c, i)];
+              }
+              const double norm = xc.norm();
+              State xs = xc / norm, fs = fc / norm, es = ec / norm;
+              block = std::max(block, tangent.error(algebra, xs, fs, es, dt));
+            }
+            CHECK_THAT(checker.error(algebra, x, dxdt, err, dt), WithinRel(std::max(outside, block), 1e-14));
+            // The block alone: no error outside it, so the block's measure is the result.
+            State e_block = State::Zero(size);
+            e_block.segment(n, n * k) = err.segment(n, n * k);
+            const double measured = checker.error(algebra, x, dxdt, e_block, dt);
+            CHECK_THAT(measured, WithinRel(block, 1e-14));
+            State x2 = x, f2 = dxdt, e2 = e_block;
+            for (Eigen::Index c = 0; c < k; ++c) {
+              for (Eigen::Index i = 0; i < n; ++i) {
+                for (State* v : {&x2, &f2, &e2}) (*v)[at(c, i)] *= std::ldexp(1.0, static_cast<int>(10 * c));
+              }
+            }
+            CHECK(checker.error(algebra, x2, f2, e2, dt) == measured);
+            // A zero block (zero error too) measures 0 there, not 0/0.
+            for (State* v : {&x, &dxdt, &err}) v->segment(n, n * k).setZero();
+            CHECK(checker.error(algebra, x, dxdt, err, dt) == outside);
           }
-          const double norm = xc.norm();
-          State xs = xc / norm, fs = fc / norm, es = ec / norm;
-          expected = std::max(expected, head.error(algebra, xs, fs, es, dt));
+          // A block that does not fit (a longer count than the state holds) is measured per
+          // component, as the trajectory, at the tangent tolerance: nothing goes unmeasured.
+          IntegratorSettings wrong = s;
+          wrong.tangent_count = k + 2;
+          const ErrorChecker misfit(wrong);
+          const State x = State::Random(size), dxdt = State::Random(size), err = State::Random(size) * 1e-6;
+          State x_h = x.head(n), f_h = dxdt.head(n), e_h = err.head(n), x_t = x.tail(size - n),
+                f_t = dxdt.tail(size - n), e_t = err.tail(size - n);
+          CHECK(misfit.error(algebra, x, dxdt, err, dt) ==
+                std::max(head.error(algebra, x_h, f_h, e_h, dt), tangent.error(algebra, x_t, f_t, e_t, dt)));
         }
-        State x_t = x.tail(2), f_t = dxdt.tail(2), e_t = err.tail(2);
-        expected = std::max(expected, tail.error(algebra, x_t, f_t, e_t, dt));
-        const double measured = checker.error(algebra, x, dxdt, err, dt);
-        CHECK_THAT(measured, WithinRel(expected, 1e-14));
-        // The block scaled by 2^30 (exact in binary) is measured the same, bit for bit.
-        State x2 = x, f2 = dxdt, e2 = err;
-        for (State* v : {&x2, &f2, &e2}) v->segment(n, n * k) *= std::ldexp(1.0, 30);
-        CHECK(checker.error(algebra, x2, f2, e2, dt) == measured);
-        // A zero block (a zero error too) measures 0 there, not 0/0.
-        x.segment(n, n * k).setZero();
-        err.segment(n, n * k).setZero();
-        State x_z = x.head(n), f_z = dxdt.head(n), e_z = err.head(n), x_zt = x.tail(2), f_zt = dxdt.tail(2),
-              e_zt = err.tail(2);
-        CHECK(checker.error(algebra, x, dxdt, err, dt) ==
-              std::max(head.error(algebra, x_z, f_z, e_z, dt), tail.error(algebra, x_zt, f_zt, e_zt, dt)));
       }
     }
   }

@@ -257,7 +257,7 @@ TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two tra
   // errors off. The bound is three standard errors of the difference (batch means,
   // lyapunov.hpp). At 1e-10 the tangent vectors grow to 1e9 between renormalisations: against
   // a fixed atol this run stalled at t = 8.2-10.2e4 s on steps below the spacing of doubles
-  // (the error measure per column, integrator.hpp, is what lets it through).
+  // (the error measure per column, integrator.hpp, is what lets it through). 9.7 s of test.
   const FullModel m = snapping_model();
   const double T = m.parameters().orbit.period();
   const State x0 = m.initial_state(0.0, 0.0);

@@ -61,9 +61,10 @@ TEST_CASE("a map's coordinates, shape and units, opened by xarray", "[sweeps][ma
                "assert (ds.status.values == 0).all(), ds.message.values; "
                "assert np.isfinite(ds.megno.values).all() and np.isfinite(ds.sali.values).all(); "
                // max |θ| is read at the steps: it may miss a turning point of amplitude 0.01
-               // by 0.01 ω² h²/8, 1e-5 of it for steps up to 4.6 s (ω = √3 n; the steps here
-               // average 1.2 s).
-               "assert (ds.max_pitch.values >= 0.01 * (1 - 1e-5)).all(); "
+               // by 0.01 ω² h²/8, 1e-4 of it for steps up to 14.6 s (ω = √3 n), a sixth of the
+               // 89 s length oscillation's period, which no step at 1e-10 reaches (they
+               // average 1.2 s here).
+               "assert (ds.max_pitch.values >= 0.01 * (1 - 1e-4)).all(); "
                "assert ds.attrs['x'] == 'orbit.eccentricity' and ds.attrs['y'] == 'initial.pitch'"));
 }
 

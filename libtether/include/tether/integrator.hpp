@@ -5,7 +5,8 @@
 // L-stable Rosenbrock method RODAS with dense output (rosenbrock.hpp), for stiff problems.
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
-// computed by ErrorChecker below, for every stepper.
+// computed by ErrorChecker below, for every stepper; a tangent flow's columns take atol
+// scaled by their norm (IntegratorSettings::tangent_offset).
 // Every integration counts its work (work_counters.hpp): DenseIntegrator::counters() and
 // integrate_observed's `work` argument.
 // A step failure, a non-finite state or an exhausted step budget (max_steps attempted steps
@@ -57,11 +58,13 @@ struct IntegratorSettings {
   // The tangent block of a variational flow's state (set by analysis/tangent.hpp's
   // tangent_settings): from index tangent_offset = n on, the tangent_count columns of Q
   // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed; the components after it
-  // (the chaos indicators' MEGNO integrals) are measured as the trajectory's. Q' = J Q is
+  // (the chaos indicators' MEGNO integrals) are measured per component as the trajectory's,
+  // at the tangent tolerance when it is set. Q' = J Q is
   // linear, so a column's error is measured against the column's own size: per component
   // atol ‖Q_c‖₂ + rtol (|Q_ic| + h |Q'_ic|), with ‖Q_c‖₂ at the step's start (ErrorChecker).
-  // tangent_tolerance > 0 replaces atol and rtol for every component from tangent_offset on.
-  // Every integration that is not of a tangent flow leaves these at 0.
+  // tangent_tolerance > 0 replaces atol and rtol for every component from tangent_offset on,
+  // MEGNO's integrals included. A block that does not fit in the state is measured as the
+  // trajectory is. Every integration that is not of a tangent flow leaves these at 0.
   double tangent_tolerance = 0.0;
   Eigen::Index tangent_offset = 0;
   Eigen::Index tangent_count = 0;
@@ -127,9 +130,9 @@ class ErrorChecker {
   double error(Algebra&, const State& x_old, const State& dxdt_old, const State& x_err, double dt) const {
     const double abs_dt = std::abs(dt);
     const Eigen::Index size = x_err.size(), head = std::min(split_, size);
-    const Eigen::Index block = std::min(count_ * split_, size - head), tail = size - head - block;
+    const Eigen::Index block = count_ * split_ <= size - head ? count_ * split_ : 0, tail = size - head - block;
     double e = measure(x_old.head(head), dxdt_old.head(head), x_err.head(head), abs_dt, atol_, rtol_);
-    if (block > 0 && block == count_ * split_) {
+    if (block > 0) {
       e = std::max(e, measure_columns(x_old.data() + head, dxdt_old.data() + head, x_err.data() + head, abs_dt));
     }
     if (tail > 0) {
@@ -145,25 +148,23 @@ class ErrorChecker {
     return (x_err.array().abs() / (atol + rtol * (x_old.array().abs() + abs_dt * dxdt_old.array().abs())))
         .maxCoeff();
   }
-  // Q's columns are contiguous (n × k), or, transposed (k × n), each state component's k
-  // values are. The loops follow the storage, so that they vectorise: the columns of Q one by
-  // one; for a transposed Q of k = 1, 2 or 4 columns (the chaos indicators' and the common
-  // λ1 runs), as rows of 4, component i belonging to column i mod k; for larger k, each state
-  // component's k values against the k columns' atol. A zero column (its error is zero too)
-  // is measured against atol.
+  // The loops follow the storage: Q's columns are contiguous (n × k, and Qᵀ for k = 1), or,
+  // transposed (k × n), each state component's k values are. For k = 2 or 4 the transposed
+  // block is read as rows of 4 (component i in column i mod k): 208 ns per call for
+  // n = 132, k = 2, against 357-600 ns written as Eigen row-wise expressions (AMD EPYC, a
+  // harness; 110 ns with a fixed atol). ‖Q_c‖ is the plain 2-norm: tangent columns are renormalised long before
+  // its square could overflow. A zero column (its error is zero too) is measured against atol.
   double measure_columns(const double* x, const double* dxdt, const double* err, double abs_dt) const {
-    const Eigen::Index n = split_, k = count_;
     using Flat = Eigen::Map<const Eigen::ArrayXd>;
+    const Eigen::Index n = split_, k = count_, size = n * k;
     double worst = 0.0;
-    if (!transposed_) {
+    if (!transposed_ || k == 1) {
       for (Eigen::Index c = 0; c < k; ++c) {
         const Flat q(x + c * n, n), dq(dxdt + c * n, n), e(err + c * n, n);
-        const double atol = column_atol(q.matrix().squaredNorm());
-        worst = std::max(worst, (e.abs() / (atol + tangent_rtol_ * (q.abs() + abs_dt * dq.abs()))).maxCoeff());
+        worst = std::max(worst, measure(q, dq, e, abs_dt, column_atol(q.matrix().squaredNorm()), tangent_rtol_));
       }
       return worst;
     }
-    const Eigen::Index size = n * k;
     if (4 % k == 0) {
       const Eigen::Index body = size / 4 * 4;
       const auto quad = [](const double* p) { return Eigen::Array4d::Map(p); };
@@ -181,27 +182,30 @@ class ErrorChecker {
       }
       worst = ratio.maxCoeff();
       for (Eigen::Index i = body; i < size; ++i) {
-        worst = std::max(worst, std::abs(err[i]) / (atol[i % 4] + tangent_rtol_ * (std::abs(x[i]) + abs_dt * std::abs(dxdt[i]))));
+        worst = std::max(worst, measure(Flat(x + i, 1), Flat(dxdt + i, 1), Flat(err + i, 1), abs_dt, atol[i % 4],
+                                        tangent_rtol_));
       }
       return worst;
     }
     using Block = Eigen::Map<const Eigen::ArrayXXd>;
     const Block q(x, k, n), dq(dxdt, k, n), e(err, k, n);
-    column_atol_ = q.square().rowwise().sum();
-    for (Eigen::Index c = 0; c < k; ++c) column_atol_[c] = column_atol(column_atol_[c]);
+    atol_scratch_ = q.square().rowwise().sum();
+    for (Eigen::Index c = 0; c < k; ++c) atol_scratch_[c] = column_atol(atol_scratch_[c]);
     for (Eigen::Index i = 0; i < n; ++i) {
-      worst = std::max(worst, (e.col(i).abs() / (column_atol_ + tangent_rtol_ * (q.col(i).abs() + abs_dt * dq.col(i).abs())))
-                                  .maxCoeff());
+      const auto ratio = e.col(i).abs() / (atol_scratch_ + tangent_rtol_ * (q.col(i).abs() + abs_dt * dq.col(i).abs()));
+      worst = std::max(worst, ratio.maxCoeff());
     }
     return worst;
   }
-  double column_atol(double squared_norm) const { return tangent_atol_ * (squared_norm > 0.0 ? std::sqrt(squared_norm) : 1.0); }
+  double column_atol(double squared_norm) const {
+    return tangent_atol_ * (squared_norm > 0.0 ? std::sqrt(squared_norm) : 1.0);
+  }
   double atol_, rtol_;
   Eigen::Index split_ = std::numeric_limits<Eigen::Index>::max();
   Eigen::Index count_ = 0;
   bool transposed_ = false;
   double tangent_atol_ = 0.0, tangent_rtol_ = 0.0;
-  mutable Eigen::ArrayXd column_atol_;  // scratch: atol ‖Q_c‖₂ per column
+  mutable Eigen::ArrayXd atol_scratch_;  // atol ‖Q_c‖₂ per column, for k > 4
 };
 
 // Step-size control: Gustafsson's PI controller (Gustafsson, ACM TOMS 17, 1991; Hairer &
@@ -479,8 +483,9 @@ class DenseIntegrator {
     // A step below the spacing of doubles at t moves x but not t. The controller grows the
     // step by at most 5× per accepted step, so one that can recover is above the spacing again
     // within log_5(spacing/h) < 440 steps even from h = 1e-300; one that cannot (seen at a kink
-    // of the tangent flow whose vectors had grown to 1e9 against atol = 1e-10, the step
-    // alternating between 1e-14 and 5e-14 s) would spend the whole step budget there.
+    // of the tangent flow whose vectors had grown to 1e9 against a fixed atol = 1e-10, before
+    // the columns' atol was scaled by their norm: the step alternated between 1e-14 and
+    // 5e-14 s) would spend the whole step budget there.
     if (current_time_ != previous_time_) {
       stalled_steps_ = 0;
     } else if (++stalled_steps_ >= max_stalled_steps) {

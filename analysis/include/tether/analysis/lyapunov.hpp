@@ -25,7 +25,7 @@
 // declares its switches (HasSwitches: the full model) the saltation matrix at every switch
 // (tangent.hpp), located on the dense output. Without it the full model's λ1 at e = 0.3625,
 // where segments snap taut 780-910 times an orbit, moved tenfold with the tolerance (1.0e-3 1/s
-// at 1e-8); with it, 5.9e-3 at 1e-8 and 6.1e-3 at 1e-9, as two trajectories give (README,
+// at 1e-8); with it, 5.5-7.0e-3 at 1e-8 to 1e-10, as two trajectories give (README,
 // "Switches: saltation"). The reduced spring's RHS is continuous, so its saltation is the
 // identity. The two-trajectory method sees the true non-smooth flow and is the cross-check;
 // its d0 must be small enough for the snaps to stay linear (1e-6 for the full model).
