@@ -161,8 +161,8 @@ int bench(int argc, const char* const* argv) {
     const double duration = k == n ? c.output.duration / 20.0 : c.output.duration;
     long tangent_calls = 0;
     const Counted<analysis::TangentSystem<FullModel>> counted{&tangent, &tangent_calls};
-    integrate_observed(counted, y0, 0.0, duration, duration, analysis::tangent_settings(integrator_settings(c), tangent),
-                       [](double, const State&) { return true; });
+    const IntegratorSettings settings = analysis::tangent_settings(integrator_settings(c), tangent);
+    integrate_observed(counted, y0, 0.0, duration, duration, settings, [](double, const State&) { return true; });
     tangents.push_back({k, ns_per_rhs(tangent, y0, k == n ? 200 : 20000), tangent_calls, duration});
   }
   long flow_short = 0;

@@ -57,14 +57,13 @@ struct IntegratorSettings {
   long max_steps = 100000000;  // step budget of one integration (from initialize() on)
   // The tangent block of a variational flow's state (set by analysis/tangent.hpp's
   // tangent_settings): from index tangent_offset = n on, the tangent_count columns of Q
-  // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed; the components after it
-  // (the chaos indicators' MEGNO integrals) are measured per component as the trajectory's,
-  // at the tangent tolerance when it is set. Q' = J Q is
-  // linear, so a column's error is measured against the column's own size: per component
+  // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed. Q' = J Q is linear, so a
+  // column's error is measured against the column's own size: per component
   // atol ‖Q_c‖₂ + rtol (|Q_ic| + h |Q'_ic|), with ‖Q_c‖₂ at the step's start (ErrorChecker).
-  // tangent_tolerance > 0 replaces atol and rtol for every component from tangent_offset on,
-  // MEGNO's integrals included. A block that does not fit in the state is measured as the
-  // trajectory is. Every integration that is not of a tangent flow leaves these at 0.
+  // The components after the block (the chaos indicators' MEGNO integrals), and a block that
+  // does not fit in the state, are measured per component as the trajectory is.
+  // tangent_tolerance > 0 replaces atol and rtol for every component from tangent_offset on.
+  // Every integration that is not of a tangent flow leaves these at 0.
   double tangent_tolerance = 0.0;
   Eigen::Index tangent_offset = 0;
   Eigen::Index tangent_count = 0;
@@ -152,8 +151,9 @@ class ErrorChecker {
   // transposed (k × n), each state component's k values are. For k = 2 or 4 the transposed
   // block is read as rows of 4 (component i in column i mod k): 208 ns per call for
   // n = 132, k = 2, against 357-600 ns written as Eigen row-wise expressions (AMD EPYC, a
-  // harness; 110 ns with a fixed atol). ‖Q_c‖ is the plain 2-norm: tangent columns are renormalised long before
-  // its square could overflow. A zero column (its error is zero too) is measured against atol.
+  // harness; 110 ns with a fixed atol). ‖Q_c‖ is the plain 2-norm: tangent columns are
+  // renormalised long before its square could overflow. A zero column (its error is zero
+  // too) is measured against atol.
   double measure_columns(const double* x, const double* dxdt, const double* err, double abs_dt) const {
     using Flat = Eigen::Map<const Eigen::ArrayXd>;
     const Eigen::Index n = split_, k = count_, size = n * k;

@@ -17,17 +17,17 @@
 // Step-size control sees every component of y, the tangent columns included: by default the
 // integrator keeps each column of Q, relative to its norm, as accurate as x, per component
 // atol ‖Q_j‖₂ + rtol (|Q_ij| + h |Q'_ij|), and with integrator.tangent_tolerance
-// (tangent_settings below) at that tolerance instead.
-// atol is scaled by the column's norm because Q' = J Q is linear: a column's scale is
-// arbitrary (unit after each renormalisation, e^(λt) between), and the test should not
-// change with it. Against a fixed atol, a column grown to 1e9 (e = 0.3625, rtol = atol =
-// 1e-10) had its components near 0 ask for steps below the spacing of doubles at t where J
-// jumps, and the run stalled; after each renormalisation the two measures agree. For the
-// full tether model at rtol = atol = 1e-10 the default costs 1.75× the flow's RHS calls for
-// k = 2 renormalised every T/20 and about 20× for k = n every 5 s (results/BENCHMARKS.md):
-// each renormalisation excites in Q the damped axial modes, which the trajectory leaves at
-// rest and so steps over at its stability limit, and they must be resolved there. A tangent tolerance of 1e-8 takes 2.47× fewer RHS calls and moves
-// the 132 exponents by at most 1.7e-5 of themselves (BENCHMARKS.md). Error control on x alone
+// (tangent_settings below) at that tolerance instead. atol is scaled by the column's norm
+// because Q' = J Q is linear: a column's scale is arbitrary (unit after each
+// renormalisation, e^(λt) between), and the test should not change with it. Against a fixed
+// atol, a column grown to 1e9 (e = 0.3625, rtol = atol = 1e-10) had its components near 0 ask
+// for steps below the spacing of doubles at t where J jumps, and the run stalled; right after
+// a renormalisation the two measures agree. For the full tether model at rtol = atol = 1e-10
+// the default costs 1.75× the flow's RHS calls for k = 2 renormalised every T/20 and about
+// 20× for k = n every 5 s (results/BENCHMARKS.md): each renormalisation excites in Q the
+// damped axial modes, which the trajectory leaves at rest and so steps over at its stability
+// limit, and they must be resolved there. A tangent tolerance of 1e-8 takes 2.47× fewer RHS
+// calls and moves the 132 exponents by at most 1.7e-5 of themselves (BENCHMARKS.md). Error control on x alone
 // was measured and rejected: it keeps the flow's steps, but it put the fastest exponents at
 // −4.25 instead of −4.00 1/s, and at a fixed point (x' = 0) it lets the step grow without
 // bound while Q still evolves. With an exact J the tangent equations are as smooth as the
