@@ -37,6 +37,8 @@ double KeplerOrbit::mean_motion() const {
   return std::sqrt(mu / (a * a * a));
 }
 
+double KeplerOrbit::quarter_turn_time() const { return 0.5 * constants::pi / nu_dot(0.0); }
+
 double KeplerOrbit::period() const { return two_pi / mean_motion(); }
 
 CartesianState KeplerOrbit::state(double nu) const {

@@ -79,6 +79,11 @@ struct Interruptible {
     (*model)(x, dxdt, t);
   }
   double section(const State& x, double t) const { return model->section(x, t); }
+  double section_step_limit() const
+    requires HasSectionStepLimit<M>
+  {
+    return model->section_step_limit();
+  }
   auto switches(const State& x) const
     requires HasSwitches<M>
   {

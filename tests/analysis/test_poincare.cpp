@@ -9,6 +9,9 @@
 
 #include "tether/analysis/poincare.hpp"
 #include "tether/analysis/test_systems.hpp"
+#include "tether/case.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/models/reduced_model.hpp"
 
 using namespace tether;
 using namespace tether::analysis;
@@ -209,4 +212,37 @@ TEST_CASE("stroboscopic map of a harmonic oscillator at its period is the identi
     CHECK((r.states[i] - x0).norm() < 1e-9);
   }
   CHECK(stroboscopic_map(osc, x0, 0.0, -1.0, tight(), options).message == "period = -1 is outside (0, inf)");
+}
+
+TEST_CASE("the tether models' perigee passages are not stepped over, even by an L-stable method at rest",
+          "[poincare][rodas]") {
+  // At the circular orbit's equilibrium nothing moves in the orbital frame, the error
+  // estimate is ~0, and RODAS (L-stable, so no stability bound) grew its step to whole orbits:
+  // the sign test then saw the passages of orbits 1 and 4 as the first two. The models'
+  // section_step_limit (a quarter turn of ν) bounds the step. Oracle: on a circular orbit
+  // ν = n t, so the k-th passage is at k T: exactly for the reduced model, whose section is
+  // sin(n t); within 1e-3 T for the full model, whose M the tether's pull puts on a slightly
+  // different orbit (a passage stepped over is off by a whole T).
+  Case c;
+  set_case_value(c, "model.nodes", "5");
+  IntegratorSettings s;
+  s.stepper = StepperKind::rodas;
+  s.rtol = s.atol = 1e-6;
+  PoincareOptions o;
+  o.max_crossings = 4;
+  const auto check = [&](const auto& model, double period, double tolerance) {
+    o.t_max = 6.0 * period;
+    const PoincareResult r = poincare_section(model, model.initial_state(0.0, 0.0), 0.0, s, o);
+    REQUIRE(r.status == Status::ok);
+    REQUIRE(r.times.size() == 4);
+    for (std::size_t k = 0; k < 4; ++k) CHECK_THAT(r.times[k], WithinAbs(static_cast<double>(k + 1) * period, tolerance * period));
+  };
+  SECTION("reduced model") {
+    const ReducedModel m = ReducedModel::from_case(c);
+    check(m, m.orbital_period(), 1e-9);
+  }
+  SECTION("full model") {
+    const FullModel m = FullModel::from_case(c);
+    check(m, m.parameters().orbit.period(), 1e-3);
+  }
 }

@@ -50,6 +50,8 @@ struct KeplerOrbit {
   double mean_motion() const;                     // sqrt(μ/a³) [rad/s]
   CartesianState state(double nu) const;          // position and velocity at ν
   double true_anomaly_at(double t, double nu0) const;  // ν(t) from ν(0) = ν0, via Kepler's equation
+  // (π/2)/ν̇(0) [s]: ν advances by at most a quarter turn in this time (ν̇ peaks at perigee).
+  double quarter_turn_time() const;
 };
 
 // r, ν̇, ν̈ and μ/r² at ν from one sine and one cosine (sin_cos.hpp: inline, within one ulp of

@@ -55,6 +55,10 @@
 //   upward zero crossings, refined by Brent's method on the dense output. It must be smooth
 //   along trajectories; its sign change is the event. Without it those overloads do not
 //   compile, and a hyperplane or callable must be passed where the algorithm accepts one.
+// - section_step_limit() -> double [s] (HasSectionStepLimit): a step no longer than this
+//   cannot hold two zeros of section(x, t), so the sign test sees every crossing. Those
+//   overloads bound IntegratorSettings::max_step by it (the tether models' perigee passage:
+//   without it an L-stable method near an equilibrium stepped over whole orbits).
 // - check_state(x, t) -> std::string (HasStateCheck): called after every accepted step,
 //   not at trial stages; a non-empty message stops the integration with IntegrationError
 //   (the tether models: a node below 100 km, the floor of the atmosphere model). Without
@@ -100,6 +104,11 @@ concept HasTransposedJacobianProduct = System<S> && requires(const S& s, const S
 template <class S>
 concept HasSection = System<S> && requires(const S& s, const State& x, double t) {
   { s.section(x, t) } -> std::convertible_to<double>;
+};
+
+template <class S>
+concept HasSectionStepLimit = HasSection<S> && requires(const S& s) {
+  { s.section_step_limit() } -> std::convertible_to<double>;
 };
 
 // A system may declare states outside its domain of validity (for example an altitude

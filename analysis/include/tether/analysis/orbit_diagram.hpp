@@ -109,7 +109,8 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
   scan.max_crossings = n_samples;
   scan.transient_crossings = options.transient_crossings;
   scan.t_max = t0 + options.max_duration;
-  const PoincareResult crossings = poincare_section(sys, x0, t0, section_function(sys, section), settings, scan);
+  const PoincareResult crossings = poincare_section(sys, x0, t0, section_function(sys, section),
+                                                      section_settings(sys, section, settings), scan);
   point.work = crossings.work;
 
   point.recorded = static_cast<long>(crossings.times.size());

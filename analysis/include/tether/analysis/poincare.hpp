@@ -14,7 +14,8 @@
 // without Derivatives, 1973, ch. 4; Hairer, Nørsett & Wanner, Solving ODEs I, §II.6.]
 //
 // Limitation: two crossings inside one step cancel and go unseen. Bound the step
-// (IntegratorSettings::max_step) below about half the shortest return time to the section.
+// (IntegratorSettings::max_step) below about half the shortest return time to the section;
+// a system's own section does it when it declares section_step_limit() (section_settings).
 // A start exactly on the section (g(x0, t0) = 0) is not counted as a crossing.
 #include <Eigen/Core>
 
@@ -64,6 +65,18 @@ auto section_function(const S& sys, const G& section) {
   } else {
     return section;
   }
+}
+
+// The settings for scanning `section`: a system's own section with a step limit
+// (HasSectionStepLimit) bounds max_step by it, so that no crossing is stepped over.
+template <System S, class G>
+  requires SectionFor<G, S>
+IntegratorSettings section_settings(const S& sys, const G&, IntegratorSettings settings) {
+  if constexpr (std::same_as<G, SystemSection> && HasSectionStepLimit<S>) {
+    const double limit = sys.section_step_limit();
+    if (!(settings.max_step > 0.0 && settings.max_step <= limit)) settings.max_step = limit;
+  }
+  return settings;
 }
 
 struct PoincareOptions {
@@ -287,7 +300,8 @@ template <System S>
   requires HasSection<S>
 PoincareResult poincare_section(const S& sys, const State& x0, double t0, SystemSection,
                                 const IntegratorSettings& settings, const PoincareOptions& options = {}) {
-  return poincare_section(sys, x0, t0, section_function(sys, system_section), settings, options);
+  return poincare_section(sys, x0, t0, section_function(sys, system_section),
+                          section_settings(sys, system_section, settings), options);
 }
 template <System S>
   requires HasSection<S>

@@ -87,6 +87,9 @@ class FullModel {
   void operator()(const State& x, State& dxdt, double t) const;
   // Perigee passage: upward zero crossings of sin(u − ω), u = M's argument of latitude.
   double section(const State& x, double t) const;
+  // A quarter turn of the Kepler orbit's ν: J2 and the tether perturb M's angular rate by far
+  // less than the factor 2 left to the π between zeros (system.hpp's HasSectionStepLimit).
+  double section_step_limit() const { return p_.orbit.quarter_turn_time(); }
   std::string check_state(const State& x, double t) const;
 
   // --- exact linearisation (full_model_jacobian.cpp) ----------------------------------

@@ -48,6 +48,9 @@ class ReducedModel {
   void jacobian_product(const State& q, double t, const Eigen::Ref<const Matrix>& v, Eigen::Ref<Matrix> jv) const;
   // Perigee passage: upward zero crossings of sin ν.
   double section(const State& q, double t) const;
+  // Zeros of sin ν lie π apart, and a step of a quarter turn of ν holds at most one
+  // (system.hpp's HasSectionStepLimit).
+  double section_step_limit() const { return p_.orbit.quarter_turn_time(); }
 
   // Observables (physics.md §2): θ = atan2(x, −y), θ̇ in the orbital frame, and so on.
   double true_anomaly(const State& q, double t) const;

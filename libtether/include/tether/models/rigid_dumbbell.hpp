@@ -45,6 +45,7 @@ class RigidDumbbell {
   Matrix jacobian(const State& x, double t) const;
   // Perigee passage: upward zero crossings of sin ν (as ReducedModel).
   double section(const State& x, double t) const;
+  double section_step_limit() const { return p_.orbit.quarter_turn_time(); }  // as ReducedModel
 
   double true_anomaly(const State& x, double t) const;
   double pitch(const State& x, double) const { return x[0]; }
