@@ -114,9 +114,11 @@ inline void ReducedModel::operator()(const State& q, State& dqdt, double t) cons
   const double spring = radial_force(s) / s;
   const double w2 = f.nu_dot * f.nu_dot;
   dqdt[0] = vx;
-  dqdt[1] = -g * x + w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x;
+  // Gravity last: its square root and division are the RHS's longest chain, and the
+  // steppers' stages wait on it (results/BENCHMARKS.md, "The reduced sweep's path").
+  dqdt[1] = (w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x) - g * x;
   dqdt[2] = vy;
-  dqdt[3] = -g * Y + w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y;
+  dqdt[3] = (w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y) - g * Y;
   if (!circular_) dqdt[4] = f.nu_dot;
 }
 
