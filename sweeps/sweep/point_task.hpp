@@ -69,7 +69,8 @@ bool stopping();
 // A model, made interruptible: once stopping(), the next RHS call throws std::domain_error,
 // which the integrator turns into an IntegrationError, so points in flight end within one
 // step. One relaxed atomic load per RHS call is free next to the RHS itself. It forwards the
-// model's section, state check, switches and Jacobian (rodas) and Jacobian products (tangent flows).
+// model's section and its step limit, state check, switches and Jacobian (rodas) and Jacobian
+// products (tangent flows).
 template <class M>
 struct Interruptible {
   const M* model;

@@ -12,6 +12,7 @@
 #include "tether/case.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/models/reduced_model.hpp"
+#include "tether/models/rigid_dumbbell.hpp"
 
 using namespace tether;
 using namespace tether::analysis;
@@ -214,35 +215,46 @@ TEST_CASE("stroboscopic map of a harmonic oscillator at its period is the identi
   CHECK(stroboscopic_map(osc, x0, 0.0, -1.0, tight(), options).message == "period = -1 is outside (0, inf)");
 }
 
-TEST_CASE("the tether models' perigee passages are not stepped over, even by an L-stable method at rest",
+TEST_CASE("the reduced model's perigee passages are not stepped over by an L-stable method at rest",
           "[poincare][rodas]") {
   // At the circular orbit's equilibrium nothing moves in the orbital frame, the error
   // estimate is ~0, and RODAS (L-stable, so no stability bound) grew its step to whole orbits:
-  // the sign test then saw the passages of orbits 1 and 4 as the first two. The models'
-  // section_step_limit (a quarter turn of ν) bounds the step. Oracle: on a circular orbit
-  // ν = n t, so the k-th passage is at k T: exactly for the reduced model, whose section is
-  // sin(n t); within 1e-3 T for the full model, whose M the tether's pull puts on a slightly
-  // different orbit (a passage stepped over is off by a whole T).
+  // `tether poincare --model.type=reduced --integrator.stepper=rodas --analysis.samples=2`
+  // reported the passages of orbits 1 and 4 as the first two; without the bound this scan finds
+  // none of its 4 in 6 T. Oracle: the section is sin(n t) on a circular orbit, so the k-th
+  // passage is at k T, to Brent's tolerance (4 eps t, 1e-11 s here).
   Case c;
-  set_case_value(c, "model.nodes", "5");
+  const ReducedModel m = ReducedModel::from_case(c);
+  const double period = m.orbital_period();
   IntegratorSettings s;
   s.stepper = StepperKind::rodas;
   s.rtol = s.atol = 1e-6;
   PoincareOptions o;
   o.max_crossings = 4;
-  const auto check = [&](const auto& model, double period, double tolerance) {
-    o.t_max = 6.0 * period;
-    const PoincareResult r = poincare_section(model, model.initial_state(0.0, 0.0), 0.0, s, o);
-    REQUIRE(r.status == Status::ok);
-    REQUIRE(r.times.size() == 4);
-    for (std::size_t k = 0; k < 4; ++k) CHECK_THAT(r.times[k], WithinAbs(static_cast<double>(k + 1) * period, tolerance * period));
+  o.t_max = 6.0 * period;
+  const PoincareResult r = poincare_section(m, m.initial_state(0.0, 0.0), 0.0, s, o);
+  REQUIRE(r.status == Status::ok);
+  REQUIRE(r.times.size() == 4);
+  for (std::size_t k = 0; k < 4; ++k) CHECK_THAT(r.times[k], WithinAbs(static_cast<double>(k + 1) * period, 1e-9));
+}
+
+TEST_CASE("section_settings bounds max_step by a model's own section step limit, and only then", "[poincare]") {
+  Case c;
+  set_case_value(c, "model.nodes", "5");
+  set_case_value(c, "orbit.eccentricity", "0.3");
+  const auto check = [](const auto& model) {
+    const double limit = model.section_step_limit();
+    CHECK(limit > 1000.0);  // a quarter turn of the paper's orbits: 1373 s at e = 0, 1160 s at e = 0.4
+    IntegratorSettings s;
+    CHECK(section_settings(model, system_section, s).max_step == limit);  // 0: unbounded before
+    s.max_step = 0.5 * limit;
+    CHECK(section_settings(model, system_section, s).max_step == 0.5 * limit);  // the user's, shorter
+    s.max_step = 2.0 * limit;
+    CHECK(section_settings(model, system_section, s).max_step == limit);
+    const Hyperplane plane{State::Unit(model.dimension(), 0), 0.0};
+    CHECK(section_settings(model, plane, s).max_step == 2.0 * limit);  // not the model's section
   };
-  SECTION("reduced model") {
-    const ReducedModel m = ReducedModel::from_case(c);
-    check(m, m.orbital_period(), 1e-9);
-  }
-  SECTION("full model") {
-    const FullModel m = FullModel::from_case(c);
-    check(m, m.parameters().orbit.period(), 1e-3);
-  }
+  check(ReducedModel::from_case(c));
+  check(FullModel::from_case(c));
+  check(RigidDumbbell::from_case(c));
 }

@@ -46,6 +46,25 @@ TEST_CASE("nu_ddot is the derivative of nu_dot along the orbit", "[kepler]") {
   }
 }
 
+TEST_CASE("quarter_turn_time: nu advances by a quarter turn on a circle, by less on an ellipse",
+          "[kepler]") {
+  // Oracle: Kepler's equation (true_anomaly_at), from starts all round the orbit.
+  for (const double e : {0.0, 0.3, 0.7}) {
+    const auto orbit = KeplerOrbit::from_perigee(constants::mu_earth, 6.728e6, e, 0.0);
+    const double tau = orbit.quarter_turn_time();
+    for (int k = 0; k < 16; ++k) {
+      const double nu0 = 2.0 * constants::pi * k / 16.0;
+      // the advance, unwrapped: true_anomaly_at returns ν in [0, 2π)
+      const double advance = std::remainder(orbit.true_anomaly_at(tau, nu0) - nu0, 2.0 * constants::pi);
+      INFO("e = " << e << ", nu0 = " << nu0);
+      CHECK(advance > 0.0);
+      // ν̇ peaks at perigee only, so on an ellipse every quarter-turn time falls short of π/2
+      if (e == 0.0) CHECK_THAT(advance, WithinRel(0.5 * constants::pi, 1e-12));
+      else CHECK(advance < 0.5 * constants::pi);
+    }
+  }
+}
+
 TEST_CASE("AnomalyRates folds the constants without changing r, nu_dot, nu_ddot or mu/r^2", "[kepler]") {
   const double mu = constants::mu_earth;
   // AnomalyRates takes sin ν and cos ν from sin_cos.hpp, the direct forms from glibc: they

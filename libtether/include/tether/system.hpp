@@ -55,10 +55,12 @@
 //   upward zero crossings, refined by Brent's method on the dense output. It must be smooth
 //   along trajectories; its sign change is the event. Without it those overloads do not
 //   compile, and a hyperplane or callable must be passed where the algorithm accepts one.
-// - section_step_limit() -> double [s] (HasSectionStepLimit): a step no longer than this
-//   cannot hold two zeros of section(x, t), so the sign test sees every crossing. Those
-//   overloads bound IntegratorSettings::max_step by it (the tether models' perigee passage:
-//   without it an L-stable method near an equilibrium stepped over whole orbits).
+// - section_step_limit() -> double, > 0, in the system's time unit (HasSectionStepLimit): a
+//   step no longer than this cannot hold two zeros of section(x, t), so the sign test sees
+//   every crossing. Wherever the system's own section is scanned (the overloads above, or
+//   system_section passed explicitly) IntegratorSettings::max_step is bounded by it (the
+//   tether models' perigee passage: without it an L-stable method at rest stepped over whole
+//   orbits).
 // - check_state(x, t) -> std::string (HasStateCheck): called after every accepted step,
 //   not at trial stages; a non-empty message stops the integration with IntegrationError
 //   (the tether models: a node below 100 km, the floor of the atmosphere model). Without

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <concepts>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -74,6 +75,7 @@ template <System S, class G>
 IntegratorSettings section_settings(const S& sys, const G&, IntegratorSettings settings) {
   if constexpr (std::same_as<G, SystemSection> && HasSectionStepLimit<S>) {
     const double limit = sys.section_step_limit();
+    if (!(limit > 0.0)) throw std::invalid_argument("section_step_limit() must be positive");
     if (!(settings.max_step > 0.0 && settings.max_step <= limit)) settings.max_step = limit;
   }
   return settings;

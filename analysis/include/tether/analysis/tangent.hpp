@@ -169,6 +169,11 @@ class TangentSystem {
     x_ = y.head(n_);
     return system_.section(x_, t);
   }
+  double section_step_limit() const
+    requires HasSectionStepLimit<S>
+  {
+    return system_.section_step_limit();
+  }
 
   // y from x and Q (n × k), and back; Q is stored transposed for HasTransposedJacobianProduct.
   static constexpr bool transposed = HasTransposedJacobianProduct<S>;

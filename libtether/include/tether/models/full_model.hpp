@@ -87,8 +87,8 @@ class FullModel {
   void operator()(const State& x, State& dxdt, double t) const;
   // Perigee passage: upward zero crossings of sin(u − ω), u = M's argument of latitude.
   double section(const State& x, double t) const;
-  // A quarter turn of the Kepler orbit's ν: J2 and the tether perturb M's angular rate by far
-  // less than the factor 2 left to the π between zeros (system.hpp's HasSectionStepLimit).
+  // A quarter turn of the Kepler orbit's ν: J2, drag and the tether change M's angular rate by
+  // far less than the factor 2 left to the π between zeros (system.hpp's HasSectionStepLimit).
   double section_step_limit() const { return p_.orbit.quarter_turn_time(); }
   std::string check_state(const State& x, double t) const;
 
@@ -224,7 +224,7 @@ class FullModel {
   Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
 };
 
-static_assert(System<FullModel> && HasSection<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
+static_assert(System<FullModel> && HasSectionStepLimit<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
               HasJacobianProduct<FullModel> &&
               HasTransposedJacobianProduct<FullModel> && HasSwitches<FullModel>);
 

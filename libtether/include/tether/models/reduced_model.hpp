@@ -115,7 +115,7 @@ inline void ReducedModel::operator()(const State& q, State& dqdt, double t) cons
   const double w2 = f.nu_dot * f.nu_dot;
   dqdt[0] = vx;
   // Gravity last: its square root and division are the RHS's longest chain, and the
-  // steppers' stages wait on it (results/BENCHMARKS.md, "The reduced sweep's path").
+  // steppers' stages wait on it (results/BENCHMARKS.md, "Latency, not instructions").
   dqdt[1] = (w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x) - g * x;
   dqdt[2] = vy;
   dqdt[3] = (w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y) - g * Y;
@@ -123,6 +123,6 @@ inline void ReducedModel::operator()(const State& q, State& dqdt, double t) cons
 }
 
 static_assert(System<ReducedModel> && HasJacobian<ReducedModel> && HasJacobianProduct<ReducedModel> &&
-              HasSection<ReducedModel>);
+              HasSectionStepLimit<ReducedModel>);
 
 }  // namespace tether

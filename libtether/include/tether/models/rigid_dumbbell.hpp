@@ -69,6 +69,6 @@ class RigidDumbbell {
   double mean_motion_;
 };
 
-static_assert(System<RigidDumbbell> && HasJacobian<RigidDumbbell> && HasSection<RigidDumbbell>);
+static_assert(System<RigidDumbbell> && HasJacobian<RigidDumbbell> && HasSectionStepLimit<RigidDumbbell>);
 
 }  // namespace tether
