@@ -99,6 +99,9 @@ FullModel::FullModel(const Parameters& p, const Environment& env)
   perigee_dir_ = Vec3(std::cos(p.orbit.omega), std::sin(p.orbit.omega), 0.0);
   normal_dir_ = Vec3::UnitZ();
   quad_dir_ = normal_dir_.cross(perigee_dir_);
+  if (env.drag) blocks_ = blocks_ | forces::Drag::blocks;
+  if (env.solar_pressure) blocks_ = blocks_ | forces::SolarPressure::blocks;
+  if (env.heating) blocks_ = blocks_ | forces::Heating::blocks;
   solve_equilibrium();
   pattern_ = build_jacobian_pattern();
   colour_jacobian_columns();

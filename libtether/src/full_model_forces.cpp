@@ -187,7 +187,7 @@ void Drag::linearise(const Geometry& g, const Eigen::ArrayXd& inverse_mass, Jaco
     const environment::DragJacobian dj =
         environment::drag_jacobian(wind, g.inv_r[i] * r, factor, density_.log_slope(h), omega_e_, k_);
     b.own_position[i] += inverse_mass[i] * dj.position;
-    b.own_velocity[i] = inverse_mass[i] * dj.velocity;
+    b.own_velocity[i] += inverse_mass[i] * dj.velocity;
   }
 }
 

@@ -15,12 +15,14 @@ namespace tether {
 
 using forces::JacobianBlocks;
 
-// Each switched-on component fills its blocks (full_model_forces.hpp), from one geometry pass.
+// Each switched-on component fills its blocks (full_model_forces.hpp), from one geometry pass;
+// the pattern and the product below read the kinds they declare (blocks_), not the switches.
 void FullModel::linearise(const State& x, JacobianBlocks& b) const {
   thread_local forces::Geometry g;
   measure(x, g);
   if (static_cast<int>(b.own_position.size()) != node_count()) b.resize(node_count());
   gravity_.linearise(g, b);
+  if (blocks_.own_velocity) std::fill(b.own_velocity.begin(), b.own_velocity.end(), forces::Mat3::Zero());
   tension_.linearise(g, env_.heating ? &heating_.natural_slope() : nullptr, b);
   if (env_.drag) drag_.linearise(g, inverse_mass_, b);
   if (env_.solar_pressure) solar_pressure_.linearise(g, b);
@@ -45,7 +47,7 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const
     dx = position(0);
     if (i) dx += position(i);
     da.template middleCols<3>(3 * i).noalias() = dx * l.own_position[i].transpose();
-    if (!env_.drag) continue;
+    if (!blocks_.own_velocity) continue;
     dx = velocity(0);
     if (i) dx += velocity(i);
     da.template middleCols<3>(3 * i).noalias() += dx * l.own_velocity[i].transpose();
@@ -57,15 +59,15 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const
     if (s) dx -= velocity(s);
     df.noalias() = dd * l.stiffness[s].transpose();
     df.noalias() += dx * l.damping[s].transpose();
-    if (env_.heating) df.noalias() += vt.col(temp + s) * l.thermal[s].transpose();
+    if (blocks_.temperature) df.noalias() += vt.col(temp + s) * l.thermal[s].transpose();
     da.template middleCols<3>(3 * s) += inverse_mass_[s] * df;
     da.template middleCols<3>(3 * (s + 1)) -= inverse_mass_[s + 1] * df;
-    if (env_.solar_pressure) {
+    if (blocks_.light) {
       df.noalias() = 0.5 * dd * l.light[s].transpose();
       da.template middleCols<3>(3 * s) += inverse_mass_[s] * df;
       da.template middleCols<3>(3 * (s + 1)) += inverse_mass_[s + 1] * df;
     }
-    if (env_.heating) {
+    if (blocks_.temperature) {
       dx = position(0) + 0.5 * position(s + 1);  // δr_c
       if (s) dx += 0.5 * position(s);
       jt.col(temp + s).noalias() = dd * l.heat_stretch[s];
@@ -142,17 +144,17 @@ FullModel::SparseMatrix FullModel::build_jacobian_pattern() const {
       mark(v, 3, position_index(1), 3);
       mark(v, 3, velocity_index(1), 3);
     }
-    if (env_.drag) {
+    if (blocks_.own_velocity) {
       mark(v, 3, velocity_index(0), 3);
       mark(v, 3, v, 3);
     }
-    if (env_.heating) {
+    if (blocks_.temperature) {
       if (i >= 1) mark(v, 3, T(i), 1);
       if (i + 1 <= S) mark(v, 3, T(i + 1), 1);
       if (i >= 1) mark(v, 3, T(1), 1);
     }
   }
-  if (env_.heating) {
+  if (blocks_.temperature) {
     for (int j = 1; j <= S; ++j) {
       mark(T(j), 1, position_index(0), 3);
       if (j - 1 >= 1) mark(T(j), 1, position_index(j - 1), 3);

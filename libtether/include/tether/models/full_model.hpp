@@ -215,6 +215,7 @@ class FullModel {
   forces::Sunlight sunlight_;
   forces::SolarPressure solar_pressure_;
   forces::Heating heating_;
+  forces::BlockKinds blocks_;  // the optional Jacobian blocks of the switched-on components
   std::vector<double> eq_depth_;  // per node, depth below M at the relative equilibrium [m]
   double omega_eq_ = 0.0;
   double sub_distance_ = 0.0;

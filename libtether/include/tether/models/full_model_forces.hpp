@@ -66,10 +66,24 @@ struct Scratch {
   void resize(int node_count);
 };
 
+// The optional kinds of derivative block (JacobianBlocks) a component fills. Every model has
+// own_position (gravity), stiffness and damping (tension); a component declares the others as
+// `static constexpr BlockKinds blocks`, and the model's pattern and product
+// (full_model_jacobian.cpp) read a kind only when a switched-on component declares it, so a
+// new force that fills existing kinds needs no change there.
+struct BlockKinds {
+  bool own_velocity = false;  // ∂A_i/∂V_i: forces that depend on the node's velocity
+  bool light = false;         // ∂F_s/∂d: forces on a segment that depend on its direction
+  bool temperature = false;   // the temperatures' rows and columns: thermal and heat_*
+  BlockKinds operator|(const BlockKinds& o) const {
+    return {own_velocity || o.own_velocity, light || o.light, temperature || o.temperature};
+  }
+};
+
 // Derivative blocks of the forces, in absolute coordinates (full_model_jacobian.cpp maps them to
-// the state's layout and holds their sparsity pattern). Each component fills its own; the model
-// reads a block only when the component that fills it is on. own_position is shared: Gravity
-// sets it, then Drag adds to it (FullModel::linearise calls them in that order).
+// the state's layout and holds their sparsity pattern). Each component fills its own. The
+// shared ones are added to: own_position after Gravity sets it, own_velocity after
+// FullModel::linearise zeroes it.
 struct JacobianBlocks {
   std::vector<Mat3> own_position;  // per node: ∂A_i/∂X_i of gravity and drag [1/s²]
   std::vector<Mat3> own_velocity;  // per node: ∂A_i/∂V_i of drag [1/s]
@@ -148,7 +162,8 @@ class Drag {
   Drag(const environment::AtmosphereModel& atmosphere, double earth_radius, double earth_rotation,
        const Vec3& spin_axis, Eigen::ArrayXd area, Eigen::ArrayXd coefficient);
   void add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const;
-  void linearise(const Geometry& g, const Eigen::ArrayXd& inverse_mass, JacobianBlocks& b) const;  // own blocks
+  static constexpr BlockKinds blocks{.own_velocity = true};
+  void linearise(const Geometry& g, const Eigen::ArrayXd& inverse_mass, JacobianBlocks& b) const;  // adds to own_*
 
  private:
   environment::DensityProfile density_;
@@ -184,6 +199,7 @@ class SolarPressure {
   SolarPressure(const Vec3& sun_direction, double earth_radius, double pressure, double satellite_reflectivity,
                 double tether_reflectivity, double diameter, double mother_area, double sub_area);
   void add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const;
+  static constexpr BlockKinds blocks{.light = true};
   void linearise(const Geometry& g, JacobianBlocks& b) const;  // light
   void switches(const Geometry& g, std::vector<Switch>& out) const;  // the satellites' shadow
 
@@ -211,6 +227,7 @@ class Heating {
   void expand(Geometry& g) const;
   const Eigen::ArrayXd& natural_slope() const { return slope_; }  // dℓ_e/dT = α_l ℓ_e,0 [m/K]
   void rates(const Geometry& g, double* rate) const;  // Ṫ_j [K/s]
+  static constexpr BlockKinds blocks{.temperature = true};  // with Tension's thermal
   void linearise(const Geometry& g, JacobianBlocks& b) const;  // heat_stretch, heat_centre, heat_self
 
  private:
