@@ -166,8 +166,9 @@ std::vector<KeySpec> build_keys() {
            &C::Integrator::rtol, 100 * DBL_EPSILON, 1e-2),
       real("integrator", "atol", "state units", "absolute error tolerance", &C::integrator, &C::Integrator::atol, 0,
            1, true),
-      real("integrator", "max_step", "s", "largest step; 0 means unbounded (a scan of the model's perigee passages, in poincare, bifurcation and periodic orbits, holds it to a quarter turn of the true anomaly)", &C::integrator, &C::Integrator::max_step,
-           0, inf),
+      real("integrator", "max_step", "s", "largest step; 0 means unbounded (a scan of the model's perigee passages, in poincare, "
+           "bifurcation and periodic orbits, holds it to a quarter turn of the true anomaly)",
+           &C::integrator, &C::Integrator::max_step, 0, inf),
       choice("integrator", "stepper",
              "Dormand-Prince 5(4) or 8(5,3), both with dense output; Fehlberg 7(8) (simulate and bench only); "
              "the stiff Rosenbrock method RODAS with dense output (not lyapunov)",

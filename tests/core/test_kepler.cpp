@@ -54,7 +54,7 @@ TEST_CASE("quarter_turn_time: nu advances by a quarter turn on a circle, by less
     const double tau = orbit.quarter_turn_time();
     for (int k = 0; k < 16; ++k) {
       const double nu0 = 2.0 * constants::pi * k / 16.0;
-      // the advance, unwrapped: true_anomaly_at returns ν in [0, 2π)
+      // the advance, reduced to (−π, π]: under a turn, so no turn is lost
       const double advance = std::remainder(orbit.true_anomaly_at(tau, nu0) - nu0, 2.0 * constants::pi);
       INFO("e = " << e << ", nu0 = " << nu0);
       CHECK(advance > 0.0);

@@ -627,8 +627,8 @@ ContinuationResult continue_periodic_orbit(const std::vector<double>& grid, Make
       shooting.min_return_time = opt.min_return_fraction * scale;
       shooting.max_return_time = opt.max_return_fraction * scale;
       shooting.return_time_estimate = scale;
-      point.orbit =
-          periodic_orbit(*sys, guess, t0, section_function(*sys, section), section_settings(*sys, section, settings), shooting);
+      point.orbit = periodic_orbit(*sys, guess, t0, section_function(*sys, section),
+                                   section_settings(*sys, section, settings), shooting);
       if (point.orbit.status == Status::ok) {
         solved.emplace_back(p, point.orbit.state);
         solved_nodes.emplace_back(point.orbit.nodes.begin() + 1, point.orbit.nodes.end());

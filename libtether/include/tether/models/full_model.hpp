@@ -225,8 +225,8 @@ class FullModel {
   Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
 };
 
-static_assert(System<FullModel> && HasSectionStepLimit<FullModel> && HasStateCheck<FullModel> && HasJacobian<FullModel> &&
-              HasJacobianProduct<FullModel> &&
-              HasTransposedJacobianProduct<FullModel> && HasSwitches<FullModel>);
+static_assert(System<FullModel> && HasSectionStepLimit<FullModel> && HasStateCheck<FullModel> &&
+              HasJacobian<FullModel> && HasJacobianProduct<FullModel> && HasTransposedJacobianProduct<FullModel> &&
+              HasSwitches<FullModel>);
 
 }  // namespace tether
