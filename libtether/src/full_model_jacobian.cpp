@@ -31,8 +31,7 @@ void FullModel::linearise(const State& x, JacobianBlocks& b) const {
 
 // The product on transposed directions, vt = vᵀ (K × n) to jt = (J v)ᵀ: each state component's
 // K values are contiguous, so that every block product, (K × 3)·(3 × 3), vectorises across the
-// directions when K is large (3-4× faster than 3 × K blocks for K = n), and is fixed-size code
-// for K = 1.
+// directions, in fixed-size code for the slices below.
 template <int K>
 void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const Eigen::Matrix<double, K, Eigen::Dynamic>>& vt,
                                  Eigen::Ref<Eigen::Matrix<double, K, Eigen::Dynamic>> jt) const {
@@ -81,24 +80,26 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const
     jt.template middleCols<3>(velocity_index(i)) = da.template middleCols<3>(3 * i) - da.template leftCols<3>();
 }
 
-// A few directions one at a time (fixed-size code, each gathered into a contiguous row), many
-// at once on the transposed block itself. Up to 8 the first is the faster (tether bench,
-// results/BENCHMARKS.md "The product's layout": 1.68 against 4.31 µs at k = 2).
-constexpr Eigen::Index one_at_a_time = 8;
-
+// Fixed-size slices of 4 directions, then of 2, read in place: each slice's k × 3 blocks are
+// one register per column and its intermediates stay in L1. A last odd direction is gathered
+// into a contiguous row. Against the dynamic-size block code and one direction at a time
+// (results/BENCHMARKS.md "The product in slices"): 1.55× at k = 4, 1.9× at k = 8, 1.27× for
+// the 132-exponent spectrum.
 void FullModel::apply_to_transposed(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& vt,
                                     Eigen::Ref<Matrix> jvt) const {
-  if (vt.rows() <= one_at_a_time) {
+  Eigen::Index c = 0;
+  for (; c + 4 <= vt.rows(); c += 4) apply_transposed<4>(l, vt.middleRows<4>(c), jvt.middleRows<4>(c));
+  if (c + 2 <= vt.rows()) {
+    apply_transposed<2>(l, vt.middleRows<2>(c), jvt.middleRows<2>(c));
+    c += 2;
+  }
+  if (c < vt.rows()) {
     thread_local Eigen::RowVectorXd row, product;
     product.resize(vt.cols());
-    for (Eigen::Index c = 0; c < vt.rows(); ++c) {
-      row = vt.row(c);
-      apply_transposed<1>(l, row, product);
-      jvt.row(c) = product;
-    }
-    return;
+    row = vt.row(c);
+    apply_transposed<1>(l, row, product);
+    jvt.row(c) = product;
   }
-  apply_transposed<Eigen::Dynamic>(l, vt, jvt);
 }
 
 // jv = J v through the transposed product.

@@ -304,14 +304,15 @@ TEST_CASE("full model: exact Jacobian equals Richardson central differences at 6
 }
 
 TEST_CASE("full model: J·V without forming J equals the sparse J times V, in both layouts", "[full][jacobian]") {
-  // k = 5 goes one direction at a time, k = 40 through the block code (full_model_jacobian.cpp).
+  // Every path of the slicing (full_model_jacobian.cpp): k = 3 is a slice of 2 and a single
+  // direction, 5 a slice of 4 and a single one, 42 ten slices of 4 and one of 2.
   for (unsigned switches : {0u, 15u}) {
     const FullModel m = strong_model(20, 0.05, switches, Vec3::UnitX());
     const State x = perturbed(m, 7u);
     const Eigen::Index n = m.dimension();
     std::mt19937_64 rng(3);
     std::normal_distribution<double> normal;
-    for (const Eigen::Index k : {5, 40}) {
+    for (const Eigen::Index k : {3, 5, 42}) {
       INFO("switches " << switches << ", k = " << k);
       Matrix v(n, k);
       for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = normal(rng);
