@@ -251,6 +251,31 @@ TEST_CASE("a non-finite state stops the run with the time and the cause", "[inte
   }
 }
 
+TEST_CASE("all_finite agrees with Eigen's allFinite, also where the sum overflows", "[integrator]") {
+  constexpr double inf = std::numeric_limits<double>::infinity(), big = std::numeric_limits<double>::max();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Sizes around Eigen's packet and unrolling widths, a bad value at each position.
+  for (const Eigen::Index n : {1, 3, 4, 9, 17556}) {
+    State x = State::LinSpaced(n, -1.0, 1.0);
+    CHECK(all_finite(x));
+    for (const double bad : {nan, inf, -inf})
+      for (const Eigen::Index at : {Eigen::Index{0}, n / 2, n - 1}) {
+        State y = x;
+        y[at] = bad;
+        CHECK_FALSE(all_finite(y));
+      }
+    if (n > 1) {
+      x.setConstant(big);  // finite, with a sum of +inf
+      CHECK(all_finite(x));
+      x[n - 1] = -big;  // still finite; the sum may stay finite or overflow
+      CHECK(all_finite(x));
+      x[0] = inf;
+      x[n - 1] = -inf;  // the sum is NaN
+      CHECK_FALSE(all_finite(x));
+    }
+  }
+}
+
 TEST_CASE("an exhausted step budget stops every stepper with a clear failure, not a hang", "[integrator]") {
   // Oracle: max_step = 1e-3 over 10 time units needs 10^4 steps; a budget of 500 runs out
   // near t = 0.5, and a budget of 2 * 10^4 does not.

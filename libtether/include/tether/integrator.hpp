@@ -91,6 +91,12 @@ inline IntegrationError step_budget_exhausted(double t, long max_steps) {
                                  " steps taken (integrator.max_steps); the step size has shrunk or max_step is tiny");
 }
 
+// x.allFinite(), checked after every step. Eigen's allFinite is a scalar loop with an early
+// exit (8% of the 132-exponent spectrum's time at 17 556 components); a sum is vectorised, and
+// it is finite only if every component is, since a NaN or an infinity carries through it. Only
+// a sum that overflows leaves the answer to allFinite.
+inline bool all_finite(const State& x) { return std::isfinite(x.sum()) || x.allFinite(); }
+
 namespace odeint = boost::numeric::odeint;
 using Dopri5 = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
 using Rkf78 = odeint::runge_kutta_fehlberg78<State, double, State, double, odeint::vector_space_algebra>;
@@ -498,7 +504,7 @@ class DenseIntegrator {
       throw IntegrationError(current_time_, text);
     }
     if constexpr (HasStateJumps<S>) end_at_switch();
-    if (!current_state().allFinite()) {
+    if (!all_finite(current_state())) {
       throw IntegrationError(current_time(), "state became non-finite (NaN or Inf)");
     }
     if constexpr (HasStateCheck<S>) {
@@ -707,7 +713,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
       throw IntegrationError(t, e.what());
     }
     t = t_next;
-    if (!x.allFinite()) throw IntegrationError(t, "state became non-finite (NaN or Inf)");
+    if (!all_finite(x)) throw IntegrationError(t, "state became non-finite (NaN or Inf)");
     if constexpr (HasStateCheck<S>) {
       const std::string problem = system.check_state(x, t);
       if (!problem.empty()) throw IntegrationError(t, problem);
