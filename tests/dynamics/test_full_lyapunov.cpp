@@ -2,19 +2,22 @@
 // oracles that do not come from the tangent code: Liouville's formula (the spectrum's sum is
 // the time-average of tr J, the phase-space contraction of the tether's damping), the
 // finite-time exponent of a regular libration decaying like ln(T)/T, MEGNO's value on it, and,
-// where the tether snaps taut (e = 0.3625), central differences of the flow map and the
-// two-trajectory exponent.
+// where the tether snaps taut (e = 0.3625), central differences of the flow map, the
+// two-trajectory exponent and the reduced model's exponent.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "tether/analysis/chaos_indicators.hpp"
 #include "tether/analysis/lyapunov.hpp"
+#include "tether/analysis/lyapunov_ensemble.hpp"
 #include "tether/analysis/tangent.hpp"
 #include "tether/integrator.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/models/full_model_forces.hpp"
+#include "tether/models/reduced_model.hpp"
 
 using namespace tether;
 using namespace tether::analysis;
@@ -281,4 +284,46 @@ TEST_CASE("full model at e = 0.3625: λ1 by the tangent flow agrees with two tra
   const double spread = std::hypot(tangent.errors[0], pair.errors[0]);
   CHECK(tangent.exponents[0] - 3.0 * tangent.errors[0] > 0.0);
   CHECK(std::abs(tangent.exponents[0] - pair.exponents[0]) < 3.0 * spread);
+}
+
+namespace {
+
+// λ1 from the 8 starts of `tether lyapunov --analysis.ensemble=8` (radius 1e-4 around θ = θ̇ =
+// 0), each over 10 orbits after one, renormalised every T/20, at rtol = atol = 1e-8.
+template <class Model>
+EnsembleSummary lambda1_ensemble(const Model& m, double T) {
+  LyapunovOptions o;
+  o.count = 1;
+  o.transient_time = T;
+  o.total_time = 10.0 * T;
+  o.renormalisation_interval = T / 20.0;
+  std::vector<LyapunovResult> runs;
+  for (const LibrationStart& s : ensemble_starts(8, {0.0, 0.0}, 1e-4, 2.0 * std::numbers::pi / T))
+    runs.push_back(lyapunov_spectrum(m, m.initial_state(s.pitch, s.pitch_rate), 0.0, settings(1e-8), o));
+  return summarise_ensemble(runs);
+}
+
+}  // namespace
+
+TEST_CASE("full model at e = 0.3625, n = 20: λ1 is positive and of the reduced model's order", "[full][lyapunov][slow]") {
+  // Both models under one protocol. "Of the order" is read as within a factor of 10 of the
+  // reduced model's mean. Measured: full 1.02e-3 ± 0.25e-3 1/s (three starts at 1.6-2.0e-4,
+  // where the tether stays taut, five at 1.4-1.75e-3, where segments go slack and snap),
+  // reduced 2.27e-4 ± 0.10e-4: 4.5×. At n = 5 one start gives 40-47× and would fail, which is
+  // the discretisation's own slack-snap instability (README, "Switches: saltation"). About 4
+  // min of one core, hence [slow].
+  Case c;
+  c.orbit.eccentricity = 0.3625;
+  const FullModel full = FullModel::from_case(c);
+  const ReducedModel reduced = ReducedModel::from_case(c);
+  const EnsembleSummary f = lambda1_ensemble(full, full.parameters().orbit.period());
+  const EnsembleSummary r = lambda1_ensemble(reduced, reduced.orbital_period());
+  REQUIRE(f.used == 8);
+  REQUIRE(r.used == 8);
+  INFO("full " << f.mean[0] << " ± " << f.standard_error[0] << " (min " << f.min[0] << ", max " << f.max[0]
+               << "), reduced " << r.mean[0] << " ± " << r.standard_error[0]);
+  CHECK(f.mean[0] - 3.0 * f.standard_error[0] > 0.0);
+  CHECK(r.mean[0] - 3.0 * r.standard_error[0] > 0.0);
+  CHECK(f.mean[0] > 0.1 * r.mean[0]);
+  CHECK(f.mean[0] < 10.0 * r.mean[0]);
 }
