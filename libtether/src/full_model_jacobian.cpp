@@ -80,11 +80,11 @@ void FullModel::apply_transposed(const JacobianBlocks& l, const Eigen::Ref<const
     jt.template middleCols<3>(velocity_index(i)) = da.template middleCols<3>(3 * i) - da.template leftCols<3>();
 }
 
-// Fixed-size slices of 4 directions, then of 2, read in place: each slice's k × 3 blocks are
-// one register per column and its intermediates stay in L1. A last odd direction is gathered
-// into a contiguous row. Against the dynamic-size block code and one direction at a time
-// (results/BENCHMARKS.md "The product in slices"): 1.55× at k = 4, 1.9× at k = 8, 1.27× for
-// the 132-exponent spectrum.
+// Fixed-size slices of 4 directions, then of 2, read in place: in the x86-64-v3 build each
+// slice's k × 3 blocks are one AVX2 register per column, and its intermediates stay in L1. A
+// last odd direction is gathered into a contiguous row. Against the dynamic-size block code
+// and one direction at a time (results/BENCHMARKS.md "The product in slices"): 1.54× at
+// k = 4, 1.9× at k = 8, 1.27× for the 132-exponent spectrum.
 void FullModel::apply_to_transposed(const JacobianBlocks& l, const Eigen::Ref<const Matrix>& vt,
                                     Eigen::Ref<Matrix> jvt) const {
   Eigen::Index c = 0;

@@ -263,14 +263,17 @@ TEST_CASE("all_finite agrees with Eigen's allFinite, also where the sum overflow
         State y = x;
         y[at] = bad;
         CHECK_FALSE(all_finite(y));
+        CHECK_FALSE(y.allFinite());
       }
     if (n > 1) {
       x.setConstant(big);  // finite, with a sum of +inf
+      CHECK(all_finite(x) == x.allFinite());
       CHECK(all_finite(x));
       x[n - 1] = -big;  // still finite; the sum may stay finite or overflow
       CHECK(all_finite(x));
       x[0] = inf;
       x[n - 1] = -inf;  // the sum is NaN
+      CHECK(all_finite(x) == x.allFinite());
       CHECK_FALSE(all_finite(x));
     }
   }

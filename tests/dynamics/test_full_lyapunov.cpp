@@ -305,13 +305,17 @@ EnsembleSummary lambda1_ensemble(const Model& m, double T) {
 
 }  // namespace
 
-TEST_CASE("full model at e = 0.3625, n = 20: λ1 is positive and of the reduced model's order", "[full][lyapunov][slow]") {
+TEST_CASE("full model at e = 0.3625, n = 20: λ1 is positive and of the reduced model's order",
+          "[full][lyapunov][slow]") {
   // Both models under one protocol. "Of the order" is read as within a factor of 10 of the
   // reduced model's mean. Measured: full 1.02e-3 ± 0.25e-3 1/s (three starts at 1.6-2.0e-4,
   // where the tether stays taut, five at 1.4-1.75e-3, where segments go slack and snap),
   // reduced 2.27e-4 ± 0.10e-4: 4.5×. At n = 5 one start gives 40-47× and would fail, which is
-  // the discretisation's own slack-snap instability (README, "Switches: saltation"). About 4
-  // min of one core, hence [slow].
+  // the discretisation's own slack-snap instability (README, "Switches: saltation"). Every
+  // full-model start must be positive, rather than the mean by standard errors: the two groups
+  // make the mean's error depend on how the starts split between them, while the factor-10
+  // bounds hold for any split (all low: about 1.8e-4; all high: about 1.6e-3). About 4 min of
+  // one core, hence [slow].
   Case c;
   c.orbit.eccentricity = 0.3625;
   const FullModel full = FullModel::from_case(c);
@@ -322,7 +326,7 @@ TEST_CASE("full model at e = 0.3625, n = 20: λ1 is positive and of the reduced 
   REQUIRE(r.used == 8);
   INFO("full " << f.mean[0] << " ± " << f.standard_error[0] << " (min " << f.min[0] << ", max " << f.max[0]
                << "), reduced " << r.mean[0] << " ± " << r.standard_error[0]);
-  CHECK(f.mean[0] - 3.0 * f.standard_error[0] > 0.0);
+  CHECK(f.min[0] > 0.0);
   CHECK(r.mean[0] - 3.0 * r.standard_error[0] > 0.0);
   CHECK(f.mean[0] > 0.1 * r.mean[0]);
   CHECK(f.mean[0] < 10.0 * r.mean[0]);

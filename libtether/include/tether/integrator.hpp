@@ -92,9 +92,9 @@ inline IntegrationError step_budget_exhausted(double t, long max_steps) {
 }
 
 // x.allFinite(), checked after every step. Eigen's allFinite is a scalar loop with an early
-// exit (8% of the 132-exponent spectrum's time at 17 556 components); a sum is vectorised, and
-// it is finite only if every component is, since a NaN or an infinity carries through it. Only
-// a sum that overflows leaves the answer to allFinite.
+// exit (8% of the 132-exponent spectrum's instructions at 17 556 components, 4% of its time);
+// a sum is vectorised, and it is finite only if every component is, since a NaN or an
+// infinity carries through it. Only a sum that overflows leaves the answer to allFinite.
 inline bool all_finite(const State& x) { return std::isfinite(x.sum()) || x.allFinite(); }
 
 namespace odeint = boost::numeric::odeint;
