@@ -27,6 +27,27 @@ ReducedModel::ReducedModel(const Parameters& p)
   s0_ = s;
 }
 
+std::array<const AnomalyRates*, lane_count> ReducedModelLanes::rates_of(const std::array<const ReducedModel*, lane_count>& models) {
+  std::array<const AnomalyRates*, lane_count> r{};
+  for (int i = 0; i < lane_count; ++i) {
+    if (models[i]->dimension() != ReducedModelLanes::dimension)
+      throw std::invalid_argument("ReducedModelLanes: a circular orbit's true anomaly is not a state");
+    if (models[i]->parameters().spring != models[0]->parameters().spring)
+      throw std::invalid_argument("ReducedModelLanes: the four models must have the same spring law");
+    r[i] = &models[i]->rates_;
+  }
+  return r;
+}
+
+ReducedModelLanes::ReducedModelLanes(const std::array<const ReducedModel*, lane_count>& models)
+    : rates_(rates_of(models)), tension_only_(models[0]->parameters().spring == SpringLaw::tension_only) {
+  for (int i = 0; i < lane_count; ++i) {
+    mu_[i] = models[i]->parameters().mu;
+    stiffness_[i] = models[i]->parameters().stiffness;
+    length_[i] = models[i]->parameters().length;
+  }
+}
+
 ReducedModel ReducedModel::from_case(const Case& c) {
   validate(c);
   const double rp = constants::earth_radius + c.orbit.perigee_altitude;

@@ -117,6 +117,34 @@ TEST_CASE("sin_cos is within one ulp of 1 of glibc's sin and cos", "[kepler]") {
   CHECK(std::isnan(sin_cos(std::numeric_limits<double>::quiet_NaN()).sin));
 }
 
+TEST_CASE("sin_cos of four lanes gives each lane the bits of sin_cos of one double", "[kepler][lanes]") {
+  // Both run one template (the reduction, the polynomials, the quadrant), so the lanes must
+  // agree bit for bit; k mod 4 comes from floor in the lanes and from an integer in the
+  // scalar code, which the quadrant boundaries and negative k check.
+  std::mt19937_64 random(15);
+  std::uniform_real_distribution<double> orbits(-2e4, 2e4), small(-1e-3, 1e-3);
+  long differing = 0;
+  const auto check = [&](Lanes x) {
+    const BasicSinCos<Lanes> t = sin_cos(x);
+    for (int i = 0; i < lane_count; ++i) {
+      const SinCos one = sin_cos(x[i]);
+      const bool same_sin = t.sin[i] == one.sin || (std::isnan(t.sin[i]) && std::isnan(one.sin));
+      const bool same_cos = t.cos[i] == one.cos || (std::isnan(t.cos[i]) && std::isnan(one.cos));
+      if (!same_sin || !same_cos) ++differing;
+    }
+  };
+  for (int i = 0; i < 20000; ++i) {
+    check(Lanes{orbits(random), orbits(random), small(random), -orbits(random)});
+    const double k = std::round(orbits(random));
+    check(Lanes{k * (constants::pi / 2), (k + 1) * (constants::pi / 2) + 1e-12 * small(random),
+                -k * (constants::pi / 2) - 1e-9 * small(random), (k + 2) * (constants::pi / 4)});
+  }
+  // One lane out of the reduced range sends all four through the scalar path.
+  check(Lanes{0.5, 3e12, std::numeric_limits<double>::infinity(), -1.0});
+  check(Lanes{0.0, -0.0, std::numeric_limits<double>::quiet_NaN(), 1073741823.0});
+  CHECK(differing == 0);
+}
+
 TEST_CASE("Kepler's equation is solved to machine precision", "[kepler]") {
   for (double e : {0.0, 0.01, 0.5, 0.95, 0.999}) {
     for (double M : {0.0, 0.1, 1.0, 3.0, 3.14159, 6.0}) {

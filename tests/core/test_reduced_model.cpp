@@ -2,6 +2,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "sampled_run.hpp"
 #include "tether/analysis/jacobian.hpp"
@@ -97,4 +99,50 @@ TEST_CASE("reduced model: jacobian matches central differences and jacobian_prod
       }
     }
   }
+}
+
+TEST_CASE("ReducedModelLanes gives each lane the bits of ReducedModel's RHS", "[reduced][lanes]") {
+  // One template computes both (ReducedModel::motion, BasicAnomalyRates), so any difference
+  // would be a lane mixed up or a constant gathered wrongly. Four eccentricities, states
+  // around the static stretch and, for the tension-only spring, inside the slack radius.
+  std::mt19937_64 random(16);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (SpringLaw law : {SpringLaw::two_sided, SpringLaw::tension_only}) {
+    std::vector<ReducedModel> models;
+    for (double e : {0.05, 0.2, 0.3157, 0.4}) {
+      Case c;
+      c.model.type = ModelType::reduced;
+      c.model.spring = law;
+      c.orbit.eccentricity = e;
+      models.push_back(ReducedModel::from_case(c));
+    }
+    const ReducedModelLanes lanes({&models[0], &models[1], &models[2], &models[3]});
+    long differing = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      Lanes q[ReducedModelLanes::dimension], dq[ReducedModelLanes::dimension];
+      std::vector<State> one(lane_count, State(5));
+      for (int i = 0; i < lane_count; ++i) {
+        const double s = models[i].equilibrium_distance() * (1.0 + 0.01 * unit(random)) * (trial % 3 == 0 ? 0.5 : 1.0);
+        const double angle = 3.0 * unit(random);
+        one[i] << s * std::sin(angle), 0.1 * unit(random), -s * std::cos(angle), 0.1 * unit(random), 2e4 * unit(random);
+        for (int c = 0; c < ReducedModelLanes::dimension; ++c) q[c][i] = one[i][c];
+      }
+      lanes(q, dq);
+      for (int i = 0; i < lane_count; ++i) {
+        State d(5);
+        models[i](one[i], d, 0.0);
+        for (int c = 0; c < ReducedModelLanes::dimension; ++c) differing += dq[c][i] != d[c];
+      }
+    }
+    CHECK(differing == 0);
+  }
+  Case c;
+  c.model.type = ModelType::reduced;
+  const ReducedModel circular = ReducedModel::from_case(c);
+  c.orbit.eccentricity = 0.1;
+  const ReducedModel two_sided = ReducedModel::from_case(c);
+  c.model.spring = SpringLaw::tension_only;
+  const ReducedModel tension_only = ReducedModel::from_case(c);
+  CHECK_THROWS_AS(ReducedModelLanes({&two_sided, &circular, &two_sided, &two_sided}), std::invalid_argument);
+  CHECK_THROWS_AS(ReducedModelLanes({&two_sided, &two_sided, &tension_only, &two_sided}), std::invalid_argument);
 }

@@ -11,8 +11,11 @@
 // Kepler's equation M = E - e sin E is solved by Newton iteration.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
+#include <concepts>
 
+#include "tether/lanes.hpp"
 #include "tether/sin_cos.hpp"
 
 namespace tether {
@@ -57,26 +60,43 @@ struct KeplerOrbit {
 // r, ν̇, ν̈ and μ/r² at ν from one sine and one cosine (sin_cos.hpp: inline, within one ulp of
 // 1 of std::sin and std::cos), with the orbit's constants folded in once (the reduced model's
 // hot path: no division besides p / w, no square root, no library call).
-class AnomalyRates {
+// T is double, or Lanes (lanes.hpp): four orbits' values at once, one per lane.
+template <class T>
+class BasicAnomalyRates {
  public:
   struct Values {
-    double radius;      // r [m]
-    double nu_dot;      // ν̇ [rad/s]
-    double nu_ddot;     // ν̈ [rad/s²]
-    double mu_over_r2;  // μ/r² = (μ/p²) w² [m/s²]
+    T radius;      // r [m]
+    T nu_dot;      // ν̇ [rad/s]
+    T nu_ddot;     // ν̈ [rad/s²]
+    T mu_over_r2;  // μ/r² = (μ/p²) w² [m/s²]
   };
-  explicit AnomalyRates(const KeplerOrbit& o)
+  explicit BasicAnomalyRates(const KeplerOrbit& o)
+    requires std::same_as<T, double>
       : p_(o.p), e_(o.e), n_(std::sqrt(o.mu / (o.p * o.p * o.p))), mu_p2_(o.mu / (o.p * o.p)) {}
-  Values operator()(double nu) const {
-    const SinCos t = sin_cos(nu);  // inline: glibc's sincos call was 22% of the reduced Fig. 14 sweep
-    const double w = 1.0 + e_ * t.cos;
-    const double w2 = w * w;
+  // Lane i holds orbit i's constants.
+  explicit BasicAnomalyRates(const std::array<const BasicAnomalyRates<double>*, lane_count>& orbits)
+    requires std::same_as<T, Lanes>
+  {
+    for (int i = 0; i < lane_count; ++i) {
+      p_[i] = orbits[i]->p_;
+      e_[i] = orbits[i]->e_;
+      n_[i] = orbits[i]->n_;
+      mu_p2_[i] = orbits[i]->mu_p2_;
+    }
+  }
+  Values operator()(T nu) const {
+    const BasicSinCos<T> t = sin_cos(nu);  // inline: glibc's sincos call was 22% of the reduced Fig. 14 sweep
+    const T w = 1.0 + e_ * t.cos;
+    const T w2 = w * w;
     return {p_ / w, n_ * w2, -2.0 * n_ * n_ * e_ * t.sin * w2 * w, mu_p2_ * w2};
   }
 
  private:
-  double p_, e_, n_, mu_p2_;  // p [m], e, sqrt(μ/p³) [rad/s], μ/p² [m/s²]
+  template <class>
+  friend class BasicAnomalyRates;
+  T p_, e_, n_, mu_p2_;  // p [m], e, sqrt(μ/p³) [rad/s], μ/p² [m/s²]
 };
+using AnomalyRates = BasicAnomalyRates<double>;
 
 // Solves M = E - e sin E for the eccentric anomaly E (0 <= e < 1), to machine precision.
 double solve_kepler(double mean_anomaly, double e);

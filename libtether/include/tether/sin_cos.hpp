@@ -24,38 +24,89 @@
 #include <cmath>
 #include <cstdint>
 
+#include "tether/lanes.hpp"
+
+TETHER_LANES_BEGIN
 namespace tether {
 
-struct SinCos {
-  double sin;
-  double cos;
+template <class T>
+struct BasicSinCos {
+  T sin;
+  T cos;
 };
+using SinCos = BasicSinCos<double>;
 
-inline SinCos sin_cos(double x) noexcept {
-  if (!(std::abs(x) < 1073741824.0)) return {std::sin(x), std::cos(x)};  // 2^30, NaN, ±∞
-  constexpr double two_over_pi = 6.36619772367581382433e-01;
-  constexpr double pio2_hi = 1.57079632679489655800e+00;  // π/2 rounded to a double
-  constexpr double pio2_lo = 6.12323399573676603587e-17;  // π/2 − pio2_hi
-  const double k = std::nearbyint(x * two_over_pi);
-  double r = std::fma(-k, pio2_hi, x);  // exact product, one rounding
-  r = std::fma(-k, pio2_lo, r);
-  const double z = r * r;
-  const double s = r + r * z *
-                           (-1.66666666666666324348e-01 +
-                            z * (8.33333333332248946124e-03 +
-                                 z * (-1.98412698298579493134e-04 +
-                                      z * (2.75573137070700676789e-06 +
-                                           z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-  const double c = 1.0 - 0.5 * z +
-                   z * z *
-                       (4.16666666666666019037e-02 +
-                        z * (-1.38888888888741095749e-03 +
-                             z * (2.48015872894767294178e-05 +
-                                  z * (-2.75573143513906633035e-07 +
-                                       z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+namespace detail {
+
+inline double fused(double a, double b, double c) { return std::fma(a, b, c); }
+[[gnu::always_inline]] inline Lanes fused(Lanes a, Lanes b, Lanes c) {
+  Lanes r;
+  for (int i = 0; i < lane_count; ++i) r[i] = std::fma(a[i], b[i], c[i]);  // one vfmadd
+  return r;
+}
+
+// (sin r, cos r) placed in the quadrant k mod 4, as in the table above.
+inline SinCos place(double k, double s, double c) {
   const auto quadrant = static_cast<std::int64_t>(k) & 3;  // two's complement: also right for k < 0
   const double a = (quadrant & 1) ? c : s, b = (quadrant & 1) ? s : c;
   return {(quadrant & 2) ? -a : a, ((quadrant + 1) & 2) ? -b : b};
 }
+// The same with k mod 4 = k − 4 floor(k/4) in doubles (exact for |k| < 2^52): AVX2 has no
+// conversion of four doubles to 64-bit integers.
+[[gnu::always_inline]] inline BasicSinCos<Lanes> place(Lanes k, Lanes s, Lanes c) {
+  Lanes q;
+  for (int i = 0; i < lane_count; ++i) q[i] = k[i] - 4.0 * std::floor(0.25 * k[i]);
+  const LaneMask odd = (q == 1.0) | (q == 3.0), second_half = q >= 2.0, cos_negative = (q == 1.0) | (q == 2.0);
+  const Lanes a = select(odd, c, s), b = select(odd, s, c);
+  return {select(second_half, -a, a), select(cos_negative, -b, b)};
+}
+
+// |x| < 2^30.
+template <class T>
+BasicSinCos<T> sin_cos_reduced(T x) {
+  constexpr double two_over_pi = 6.36619772367581382433e-01;
+  constexpr double pio2_hi = 1.57079632679489655800e+00;  // π/2 rounded to a double
+  constexpr double pio2_lo = 6.12323399573676603587e-17;  // π/2 − pio2_hi
+  const T k = lane_nearbyint(x * two_over_pi);
+  T r = fused(-k, T{} + pio2_hi, x);  // exact product, one rounding
+  r = fused(-k, T{} + pio2_lo, r);
+  const T z = r * r;
+  const T s = r + r * z *
+                      (-1.66666666666666324348e-01 +
+                       z * (8.33333333332248946124e-03 +
+                            z * (-1.98412698298579493134e-04 +
+                                 z * (2.75573137070700676789e-06 +
+                                      z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const T c = 1.0 - 0.5 * z +
+              z * z *
+                  (4.16666666666666019037e-02 +
+                   z * (-1.38888888888741095749e-03 +
+                        z * (2.48015872894767294178e-05 +
+                             z * (-2.75573143513906633035e-07 +
+                                  z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  return place(k, s, c);
+}
+
+}  // namespace detail
+
+inline SinCos sin_cos(double x) noexcept {
+  if (!(std::abs(x) < 1073741824.0)) return {std::sin(x), std::cos(x)};  // 2^30, NaN, ±∞
+  return detail::sin_cos_reduced(x);
+}
+
+// Four arguments at once, each lane as sin_cos(double) gives it.
+[[gnu::always_inline]] inline BasicSinCos<Lanes> sin_cos(Lanes x) noexcept {
+  if (any(!(lane_abs(x) < 1073741824.0))) {
+    BasicSinCos<Lanes> out;
+    for (int i = 0; i < lane_count; ++i) {
+      const SinCos one = sin_cos(x[i]);
+      out.sin[i] = one.sin;
+      out.cos[i] = one.cos;
+    }
+    return out;
+  }
+  return detail::sin_cos_reduced(x);
+}
 
 }  // namespace tether
+TETHER_LANES_END

@@ -16,11 +16,13 @@
 //   C = ½(ẋ² + ẏ²) − μ/D − ½ n² (x² + y²) − (μ/r0²) y + U(s),   U = ½ k (s − l)²
 // (U = 0 while slack, tension-only) is conserved.
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <string>
 
 #include "tether/case.hpp"
 #include "tether/kepler.hpp"
+#include "tether/lanes.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
@@ -82,6 +84,15 @@ class ReducedModel {
   JacobianEntries jacobian_entries(const State& q, double t) const;
   double radial_force(double s) const;  // k (s − l) or 0 when slack under tension_only
 
+  friend class ReducedModelLanes;
+  // The RHS given the frame, for one state (T = double) or four (T = Lanes).
+  template <class T>
+  struct Frame4 {
+    T r0, nu_dot, nu_ddot, mu_over_r2;
+  };
+  template <class T, class Q, class D>
+  static void motion(const Q& q, const Frame4<T>& f, T mu, T stiffness, T length, bool tension_only, D& dqdt);
+
   Parameters p_;
   AnomalyRates rates_;
   AnomalyRates::Values circle_;  // the frame's constants when the orbit is circular (ν̇ = n)
@@ -104,23 +115,55 @@ inline double ReducedModel::radial_force(double s) const {
   return p_.stiffness * (s - p_.length);
 }
 
-inline void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
-  const Frame f = frame(q, t);
-  const double x = q[0], vx = q[1], y = q[2], vy = q[3];
-  const double Y = y + f.r0;
-  const double D2 = x * x + Y * Y;
-  const double g = p_.mu / (D2 * std::sqrt(D2));
-  const double s = std::sqrt(x * x + y * y);  // not hypot: |x|, |y| << 1e150, and hypot is a slow call
-  const double spring = radial_force(s) / s;
-  const double w2 = f.nu_dot * f.nu_dot;
+template <class T, class Q, class D>
+inline void ReducedModel::motion(const Q& q, const Frame4<T>& f, T mu, T stiffness, T length, bool tension_only,
+                                 D& dqdt) {
+  const T x = q[0], vx = q[1], y = q[2], vy = q[3];
+  const T Y = y + f.r0;
+  const T D2 = x * x + Y * Y;
+  const T g = mu / (D2 * lane_sqrt(D2));
+  const T s = lane_sqrt(x * x + y * y);  // not hypot: |x|, |y| << 1e150, and hypot is a slow call
+  T force = stiffness * (s - length);    // radial_force()
+  if (tension_only) force = select(s < length, T{} + 0.0, force);
+  const T spring = force / s;
+  const T w2 = f.nu_dot * f.nu_dot;
   dqdt[0] = vx;
   // Gravity last: its square root and division are the RHS's longest chain, and the
   // steppers' stages wait on it (results/BENCHMARKS.md, "Latency, not instructions").
   dqdt[1] = (w2 * x + f.nu_ddot * y + 2.0 * f.nu_dot * vy - spring * x) - g * x;
   dqdt[2] = vy;
   dqdt[3] = (w2 * y - f.nu_ddot * x - 2.0 * f.nu_dot * vx + f.mu_over_r2 - spring * y) - g * Y;
+}
+
+inline void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
+  const Frame f = frame(q, t);
+  motion(q, Frame4<double>{f.r0, f.nu_dot, f.nu_ddot, f.mu_over_r2}, p_.mu, p_.stiffness, p_.length,
+         p_.spring == SpringLaw::tension_only, dqdt);
   if (!circular_) dqdt[4] = f.nu_dot;
 }
+
+// Four reduced models on elliptic orbits, one per lane (lanes.hpp), with the same spring law:
+// the lane sweep of `tether bifurcation` (analysis/orbit_diagram_lanes.hpp). State component
+// c of model i is q[c][i], in the order of ReducedModel's state (x, ẋ, y, ẏ, ν); each lane
+// gets the bits that ReducedModel::operator() gives it.
+class ReducedModelLanes {
+ public:
+  static constexpr int dimension = 5;
+  // Throws std::invalid_argument for a circular orbit (its ν is not a state) or mixed spring laws.
+  explicit ReducedModelLanes(const std::array<const ReducedModel*, lane_count>& models);
+  void operator()(const Lanes* q, Lanes* dqdt) const {  // autonomous: ν is a state
+    const BasicAnomalyRates<Lanes>::Values r = rates_(q[4]);
+    ReducedModel::motion(q, ReducedModel::Frame4<Lanes>{r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2}, mu_,
+                         stiffness_, length_, tension_only_, dqdt);
+    dqdt[4] = r.nu_dot;
+  }
+
+ private:
+  static std::array<const AnomalyRates*, lane_count> rates_of(const std::array<const ReducedModel*, lane_count>& models);
+  BasicAnomalyRates<Lanes> rates_;
+  Lanes mu_, stiffness_, length_;
+  bool tension_only_;
+};
 
 static_assert(System<ReducedModel> && HasJacobian<ReducedModel> && HasJacobianProduct<ReducedModel> &&
               HasSectionStepLimit<ReducedModel>);
