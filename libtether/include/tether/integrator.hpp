@@ -91,6 +91,18 @@ inline IntegrationError step_budget_exhausted(double t, long max_steps) {
                                  " steps taken (integrator.max_steps); the step size has shrunk or max_step is tiny");
 }
 
+// Steps that move x but not t, in a row, after which an integration fails (DenseIntegrator::step).
+inline constexpr long max_stalled_steps = 1000;
+inline IntegrationError step_stalled(double t, double step) {
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "the step size stayed below the spacing of doubles at t for %ld steps (%.3g s): the error "
+                "control cannot pass a discontinuity at this tolerance (integrator.rtol, atol, "
+                "tangent_tolerance)",
+                max_stalled_steps, step);
+  return IntegrationError(t, text);
+}
+
 // x.allFinite(), checked after every step. Eigen's allFinite is a scalar loop with an early
 // exit (8% of the 132-exponent spectrum's instructions at 17 556 components, 4% of its time);
 // a sum is vectorised, and it is finite only if every component is, since a NaN or an
@@ -495,13 +507,7 @@ class DenseIntegrator {
     if (current_time_ != previous_time_) {
       stalled_steps_ = 0;
     } else if (++stalled_steps_ >= max_stalled_steps) {
-      char text[256];
-      std::snprintf(text, sizeof text,
-                    "the step size stayed below the spacing of doubles at t for %ld steps (%.3g s): the error "
-                    "control cannot pass a discontinuity at this tolerance (integrator.rtol, atol, "
-                    "tangent_tolerance)",
-                    max_stalled_steps, last_step());
-      throw IntegrationError(current_time_, text);
+      throw step_stalled(current_time_, last_step());
     }
     if constexpr (HasStateJumps<S>) end_at_switch();
     if (!all_finite(current_state())) {
@@ -619,7 +625,6 @@ class DenseIntegrator {
   Steppers stepper_;
   double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
-  static constexpr long max_stalled_steps = 1000;
   long stalled_steps_ = 0;  // accepted steps in a row that did not move t
   std::int64_t rhs_calls_ = 0, accepted_steps_ = 0;
   WorkCounters finished_;  // of the steppers replaced by initialize()
