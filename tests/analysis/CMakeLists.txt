@@ -4,6 +4,7 @@ tether_test_suite(test_analysis
   test_lyapunov.cpp
   test_lyapunov_ensemble.cpp
   test_orbit_diagram.cpp
+  test_orbit_diagram_lanes.cpp
   test_chaos_indicators.cpp
   test_saltation.cpp
 )

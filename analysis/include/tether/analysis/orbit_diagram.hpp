@@ -74,6 +74,78 @@ concept Observable = requires(const F& obs, const S& sys, const State& x, double
   { obs(sys, x, t) } -> std::convertible_to<Eigen::VectorXd>;
 };
 
+namespace detail {
+
+// A point before its integration: the checks of the options and of x0, and the NaN samples
+// of the observable's size. False when the point has failed already.
+template <System S, class Obs>
+bool start_point(OrbitDiagramPoint& point, const S& sys, double parameter, const State& x0, double t0,
+                 const Obs& obs, const OrbitDiagramOptions& options) {
+  point.parameter = parameter;
+  point.initial_state = x0;
+  point.initial_time = t0;
+  const auto fail = [&](std::string message) {
+    point.status = Status::invalid_argument;
+    point.message = std::move(message);
+    return false;
+  };
+  if (options.samples < 0) return fail(describe("samples", options.samples, "[0, inf)"));
+  if (!(options.max_duration > 0.0)) return fail(describe("max_duration", options.max_duration, "(0, inf]"));
+  if (x0.size() != sys.dimension()) {
+    return fail("initial state size " + std::to_string(x0.size()) + " differs from the system dimension " +
+                std::to_string(sys.dimension()));
+  }
+  const Eigen::VectorXd first = obs(sys, x0, t0);  // fixes the observable size before any crossing
+  point.samples = Matrix::Constant(options.samples, first.size(), std::numeric_limits<double>::quiet_NaN());
+  point.times = Eigen::VectorXd::Constant(options.samples, std::numeric_limits<double>::quiet_NaN());
+  return true;
+}
+
+// The scan that a point asks for: N_tr crossings skipped, N recorded, up to t0 + max_duration.
+inline PoincareOptions point_scan(const OrbitDiagramOptions& options, double t0) {
+  PoincareOptions scan;
+  scan.direction = options.direction;
+  scan.max_crossings = options.samples;
+  scan.transient_crossings = options.transient_crossings;
+  scan.t_max = t0 + options.max_duration;
+  return scan;
+}
+
+// The point from its scan: the observable at each recorded crossing, and the status.
+template <System S, class Obs>
+void finish_point(OrbitDiagramPoint& point, const S& sys, const Obs& obs, const PoincareResult& crossings,
+                  const OrbitDiagramOptions& options) {
+  const auto fail = [&](Status status, std::string message) {
+    point.status = status;
+    point.message = std::move(message);
+    point.final_state.resize(0);
+  };
+  point.work = crossings.work;
+  point.recorded = static_cast<long>(crossings.times.size());
+  for (long i = 0; i < point.recorded; ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    const Eigen::VectorXd value = obs(sys, crossings.states[static_cast<std::size_t>(i)], crossings.times[static_cast<std::size_t>(i)]);
+    if (value.size() != point.samples.cols()) {
+      return fail(Status::invalid_argument, "observable size changed from " + std::to_string(point.samples.cols()) +
+                                                " to " + std::to_string(value.size()));
+    }
+    point.samples.row(row) = value.transpose();
+    point.times[row] = crossings.times[static_cast<std::size_t>(i)];
+  }
+  if (crossings.status != Status::ok) return fail(crossings.status, crossings.message);
+  if (point.recorded < options.samples) {
+    return fail(Status::not_converged, "only " + std::to_string(point.recorded) + " of " +
+                                           std::to_string(options.samples) + " samples (after " +
+                                           std::to_string(options.transient_crossings) +
+                                           " transient crossings) within max_duration = " + number(options.max_duration));
+  }
+  point.final_state = crossings.final_state;
+  point.final_time = crossings.final_time;
+  point.message = crossings.message;
+}
+
+}  // namespace detail
+
 // One grid point: N_tr crossings discarded, N observed. `parameter` is only recorded.
 // `section`: system_section, a Hyperplane or a callable g(x, t) (poincare.hpp).
 template <System S, class G, class Obs>
@@ -82,58 +154,11 @@ OrbitDiagramPoint orbit_diagram_point(const S& sys, double parameter, const Stat
                                       const Obs& obs, const IntegratorSettings& settings,
                                       const OrbitDiagramOptions& options) {
   OrbitDiagramPoint point;
-  point.parameter = parameter;
-  point.initial_state = x0;
-  point.initial_time = t0;
-  const long n_samples = std::max(0L, options.samples);
-  const auto fail = [&](Status status, std::string message) {
-    point.status = status;
-    point.message = std::move(message);
-    point.final_state.resize(0);
-    return point;
-  };
-  if (options.samples < 0) return fail(Status::invalid_argument, detail::describe("samples", options.samples, "[0, inf)"));
-  if (!(options.max_duration > 0.0)) {
-    return fail(Status::invalid_argument, detail::describe("max_duration", options.max_duration, "(0, inf]"));
-  }
-  if (x0.size() != sys.dimension()) {
-    return fail(Status::invalid_argument, "initial state size " + std::to_string(x0.size()) +
-                                              " differs from the system dimension " + std::to_string(sys.dimension()));
-  }
-  const Eigen::VectorXd first = obs(sys, x0, t0);  // fixes the observable size before any crossing
-  point.samples = Matrix::Constant(n_samples, first.size(), std::numeric_limits<double>::quiet_NaN());
-  point.times = Eigen::VectorXd::Constant(n_samples, std::numeric_limits<double>::quiet_NaN());
-
-  PoincareOptions scan;
-  scan.direction = options.direction;
-  scan.max_crossings = n_samples;
-  scan.transient_crossings = options.transient_crossings;
-  scan.t_max = t0 + options.max_duration;
+  if (!detail::start_point(point, sys, parameter, x0, t0, obs, options)) return point;
   const PoincareResult crossings = poincare_section(sys, x0, t0, section_function(sys, section),
-                                                      section_settings(sys, section, settings), scan);
-  point.work = crossings.work;
-
-  point.recorded = static_cast<long>(crossings.times.size());
-  for (long i = 0; i < point.recorded; ++i) {
-    const auto row = static_cast<Eigen::Index>(i);
-    const Eigen::VectorXd value = obs(sys, crossings.states[static_cast<std::size_t>(i)], crossings.times[static_cast<std::size_t>(i)]);
-    if (value.size() != first.size()) {
-      return fail(Status::invalid_argument, "observable size changed from " + std::to_string(first.size()) + " to " +
-                                                std::to_string(value.size()));
-    }
-    point.samples.row(row) = value.transpose();
-    point.times[row] = crossings.times[static_cast<std::size_t>(i)];
-  }
-  if (crossings.status != Status::ok) return fail(crossings.status, crossings.message);
-  if (point.recorded < n_samples) {
-    return fail(Status::not_converged, "only " + std::to_string(point.recorded) + " of " + std::to_string(n_samples) +
-                                           " samples (after " + std::to_string(options.transient_crossings) +
-                                           " transient crossings) within max_duration = " +
-                                           detail::number(options.max_duration));
-  }
-  point.final_state = crossings.final_state;
-  point.final_time = crossings.final_time;
-  point.message = crossings.message;
+                                                      section_settings(sys, section, settings),
+                                                      detail::point_scan(options, t0));
+  detail::finish_point(point, sys, obs, crossings, options);
   return point;
 }
 

@@ -170,6 +170,31 @@ inline bool is_crossing(double g_before, double g_after, Direction direction) {
   return false;
 }
 
+// What one accepted step, from (t0, g0) to (t1, g1) with g the section, holds for a scan:
+// no crossing; a crossing at or before t_max; or one beyond t_max. A crossing is located
+// (t set to it) by Brent's method on g_at(τ), the section on the step's dense output, when
+// `refine`, or when it has to be to compare it with t_max; with refine = false only the
+// bracketing step is found (enough for counting transient crossings). `first_step`: the
+// step starts the scan, whose start is not a crossing (below).
+enum class StepCrossing { none, found, beyond_t_max };
+template <class G>
+StepCrossing step_crossing(double t0, double t1, double g0, double g1, Direction direction, bool first_step,
+                           bool refine, double t_max, G&& g_at, double& t) {
+  if (!is_crossing(g0, g1, direction)) return StepCrossing::none;
+  if (!refine && !first_step) {
+    if (t1 <= t_max) return StepCrossing::found;  // the crossing lies in (t0, t1], so before t_max
+    // the crossing may lie on either side of t_max: locate it to decide
+  }
+  const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(t0), std::abs(t1), t1 - t0});
+  const double tc = g1 == 0.0 ? t1 : brent_root(g_at, t0, t1, g0, g1, tol);
+  // A scan that starts on the section (a restart from a located crossing, where g is
+  // zero only to rounding, of either sign) must not report that crossing again.
+  if (first_step && tc - t0 <= 2.0 * tol) return StepCrossing::none;
+  if (tc > t_max) return StepCrossing::beyond_t_max;
+  t = tc;
+  return StepCrossing::found;
+}
+
 // Walks a DenseIntegrator step by step and reports successive crossings of a section.
 // The integrator must be initialised; IntegrationError propagates to the caller.
 template <System S, SectionFunction Section>
@@ -182,8 +207,7 @@ class SectionScanner {
         g_prev_(section_(integrator.current_state(), start_time_)) {}
 
   // Advances to the next crossing at a time <= t_max. On success returns true and, if
-  // `refine`, sets (t, x) to the located crossing; with refine = false only the bracketing
-  // step is found (enough for counting transient crossings). Returns false, with the
+  // `refine`, sets (t, x) to the located crossing (step_crossing). Returns false, with the
   // integrator at or beyond t_max, when t_max comes first.
   bool next(double t_max, bool refine, double& t, State& x) {
     while (integrator_.current_time() < t_max) {
@@ -194,25 +218,17 @@ class SectionScanner {
       const double g0 = g_prev_;
       const double g1 = section_(integrator_.current_state(), t1);
       g_prev_ = g1;
-      if (!is_crossing(g0, g1, direction_)) continue;
-      const bool first_step = t0 == start_time_;
-      if (!refine && !first_step) {
-        if (t1 <= t_max) return true;  // the crossing lies in (t0, t1], so before t_max
-        // the crossing may lie on either side of t_max: locate it to decide
-      }
       const auto g_at = [&](double tau) {
         integrator_.state_at(tau, scratch_);
         return static_cast<double>(section_(static_cast<const State&>(scratch_), tau));
       };
-      const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(t0), std::abs(t1), t1 - t0});
-      const double tc = g1 == 0.0 ? t1 : brent_root(g_at, t0, t1, g0, g1, tol);
-      // A scan that starts on the section (a restart from a located crossing, where g is
-      // zero only to rounding, of either sign) must not report that crossing again.
-      if (first_step && tc - t0 <= 2.0 * tol) continue;
-      if (tc > t_max) return false;
-      t = tc;
-      if (refine) integrator_.state_at(tc, x);
-      return true;
+      switch (step_crossing(t0, t1, g0, g1, direction_, t0 == start_time_, refine, t_max, g_at, t)) {
+        case StepCrossing::none: continue;
+        case StepCrossing::beyond_t_max: return false;
+        case StepCrossing::found:
+          if (refine) integrator_.state_at(t, x);
+          return true;
+      }
     }
     return false;
   }
@@ -226,6 +242,28 @@ class SectionScanner {
   double g_prev_;
   State scratch_;
 };
+
+// A scan's end: where it stopped and why. reached_t_max: at t_max, from the integrator at
+// current_time >= t_max (interpolated back by state_at) or at t_max = t0; otherwise at the
+// last recorded crossing (or where the scan started, with none recorded).
+template <class StateAt>
+void finish_scan(PoincareResult& result, bool reached_t_max, double t_max, double current_time,
+                 const State& current_state, StateAt&& state_at) {
+  if (reached_t_max) {
+    result.final_time = t_max;
+    if (current_time > t_max) {
+      state_at(t_max, result.final_state);
+    } else {
+      result.final_time = current_time;  // t_max == t0
+      result.final_state = current_state;
+    }
+    result.message = "t_max reached after " + std::to_string(result.times.size()) + " recorded crossings";
+  } else {
+    result.final_time = result.times.empty() ? current_time : result.times.back();
+    result.final_state = result.states.empty() ? current_state : result.states.back();
+    result.message = "recorded " + std::to_string(result.times.size()) + " crossings";
+  }
+}
 
 }  // namespace detail
 
@@ -274,20 +312,8 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
       result.times.push_back(t);
       result.states.push_back(x);
     }
-    if (reached_t_max) {
-      result.final_time = options.t_max;
-      if (integrator.current_time() > options.t_max) {
-        integrator.state_at(options.t_max, result.final_state);
-      } else {
-        result.final_time = integrator.current_time();  // t_max == t0
-        result.final_state = integrator.current_state();
-      }
-      result.message = "t_max reached after " + std::to_string(result.times.size()) + " recorded crossings";
-    } else {
-      result.final_time = result.times.empty() ? integrator.current_time() : result.times.back();
-      result.final_state = result.states.empty() ? integrator.current_state() : result.states.back();
-      result.message = "recorded " + std::to_string(result.times.size()) + " crossings";
-    }
+    detail::finish_scan(result, reached_t_max, options.t_max, integrator.current_time(), integrator.current_state(),
+                        [&](double tau, State& out) { integrator.state_at(tau, out); });
   } catch (const IntegrationError& e) {
     detail::mark_integration_failed(result, e.what());
     result.final_time = e.time();
