@@ -96,8 +96,10 @@ def test_a_failing_progress_callback_stops_the_sweep():
 
 def test_a_stopped_sweep_keeps_its_points_and_resumes_to_the_same_bits(tmp_path):
     """A sweep stopped by its progress callback after 2 of 6 points: the exception's note names
-    the output whose checkpoint holds them; resuming there finishes the sweep (4 more points)
-    and gives the bits of an uninterrupted sweep, and the checkpoint is gone."""
+    the output whose checkpoint holds them, with the other two points integrated with them in
+    the reduced model's lanes (4 kept); resuming there finishes the sweep (2 more points, in a
+    half-empty set of lanes) and gives the bits of an uninterrupted sweep, and the checkpoint
+    is gone."""
     small = {k.replace(".", "_"): v for k, v in SMALL_SWEEP.items()}
 
     def stop(done, total):
@@ -111,7 +113,7 @@ def test_a_stopped_sweep_keeps_its_points_and_resumes_to_the_same_bits(tmp_path)
     calls = []
     resumed = tether.bifurcation(case_path("fig14_bifurcation.ini"), threads=1, output=path, resume=True,
                                  progress=lambda d, t: calls.append((d, t)), **small)
-    assert [d for d, _ in calls] == [3, 4, 5, 6]  # 2 from the checkpoint, 4 computed
+    assert [d for d, _ in calls] == [5, 6]  # 4 from the checkpoint, 2 computed
     whole = tether.bifurcation(case_path("fig14_bifurcation.ini"), threads=1, **small)
     assert datasets(path, "/bifurcation") == datasets(whole.save(tmp_path / "whole.h5"), "/bifurcation")
     assert not os.path.exists(path + ".checkpoint")

@@ -176,6 +176,17 @@ const std::vector<double>* seed_of(const Work& w, const PointOutcome& o) {
   return w.task.continuation() && o.status == 0 ? &o.seed : nullptr;
 }
 
+// Appends a computed point to the checkpoint, the progress and the run's results.
+void record(const PointOutcome& o, bool alone, Work& w) {
+  const std::lock_guard<std::mutex> guard(w.lock);
+  w.writer.append(encode_frame(o.payload));
+  w.progress.point_done(o.status == 0);
+  w.fresh.push_back(o);
+  if (w.on_point) w.on_point(w.already + w.progress.computed(), w.total);
+  if (w.abort_after > 0 && ++w.appended >= w.abort_after) ::raise(SIGKILL);
+  if (alone) w.progress.unit_done(point_text(w.task, o));
+}
+
 void run_unit(const Unit& unit, Work& w) {
   PointOutcome last;
   const std::vector<double>* seed = nullptr;
@@ -192,15 +203,7 @@ void run_unit(const Unit& unit, Work& w) {
     if (!o) return;  // interrupted
     (o->status == 0 ? ok : failed)++;
     if (o->status != 0 && failures.empty()) failures = "; first failure: " + point_text(w.task, *o);
-    {
-      const std::lock_guard<std::mutex> guard(w.lock);
-      w.writer.append(encode_frame(o->payload));
-      w.progress.point_done(o->status == 0);
-      w.fresh.push_back(*o);
-      if (w.on_point) w.on_point(w.already + w.progress.computed(), w.total);
-      if (w.abort_after > 0 && ++w.appended >= w.abort_after) ::raise(SIGKILL);
-      if (unit.count == 1) w.progress.unit_done(point_text(w.task, *o));
-    }
+    record(*o, unit.count == 1, w);
     last = std::move(*o);
     seed = seed_of(w, last);
   }
@@ -212,12 +215,33 @@ void run_unit(const Unit& unit, Work& w) {
   }
 }
 
+// Units k0, ... of independent points (fixed seeding), up to task.together() of them: the
+// points not done yet, computed together.
+void run_together(const Units& units, std::size_t k0, std::size_t count, Work& w) {
+  std::vector<std::size_t> indices;
+  for (std::size_t k = k0; k < k0 + count; ++k) {
+    const Unit unit = units[k];
+    for (std::size_t i = unit.first; i < unit.first + unit.count; ++i)
+      if (w.done.find(static_cast<std::int64_t>(i)) == w.done.end()) indices.push_back(i);
+  }
+  if (indices.empty() || stopping()) return;
+  const std::optional<std::vector<PointOutcome>> outcomes = w.task.compute_together(indices);
+  if (!outcomes) return;  // interrupted
+  for (const PointOutcome& o : *outcomes) record(o, true, w);
+}
+
 void run_units(const Units& units, Work& w, int threads) {
-  const long n = static_cast<long>(units.size());
+  // Units of one independent point each go to the task several at a time when it computes
+  // them together; the units, and so the shards' and ranks' points, stay those of grid.hpp.
+  const bool batched = w.task.together() > 1 && !w.task.continuation();
+  const std::size_t per_batch = batched ? w.task.together() : 1;
+  const long n = static_cast<long>((units.size() + per_batch - 1) / per_batch);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long u = 0; u < n; ++u) {
+  for (long b = 0; b < n; ++b) {
     try {
-      run_unit(units[static_cast<std::size_t>(u)], w);
+      const std::size_t k0 = static_cast<std::size_t>(b) * per_batch;
+      if (batched) run_together(units, k0, std::min(per_batch, units.size() - k0), w);
+      else run_unit(units[k0], w);
     } catch (const std::exception& e) {  // a checkpoint write failed: stop everyone
       const std::lock_guard<std::mutex> guard(write_failure_lock);
       if (!write_failed.exchange(true)) write_failure = e.what();

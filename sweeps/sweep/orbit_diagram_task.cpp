@@ -9,6 +9,7 @@
 #include "bifurcation_file.hpp"
 #include "tether/analysis/lyapunov.hpp"
 #include "tether/analysis/orbit_diagram.hpp"
+#include "tether/analysis/orbit_diagram_lanes.hpp"
 #include "tether/models/full_model.hpp"
 #include "tether/models/reduced_model.hpp"
 #include "tether/settings.hpp"
@@ -71,10 +72,8 @@ const auto pitch_observable = [](const auto& sys, const State& x, double t) -> E
   return v;
 };
 
-// The point's record, or nothing when the sweep stopped while it ran.
-template <class Model>
-std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std::size_t index,
-                                         const std::vector<double>* seed) {
+// A point's record before its integration: index, parameter, NaN samples.
+PointRecord empty_record(const Case& base, const Grid& grid, std::size_t index) {
   PointRecord r;
   r.index = static_cast<std::int64_t>(index);
   r.parameter = grid.value(index);
@@ -82,52 +81,156 @@ std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std
   r.time.assign(n, nan);
   r.pitch.assign(n, nan);
   r.pitch_rate.assign(n, nan);
+  return r;
+}
+
+analysis::OrbitDiagramOptions diagram_options(const Case& c, double period) {
+  analysis::OrbitDiagramOptions options;
+  options.transient_crossings = c.analysis.transient_orbits;
+  options.samples = c.analysis.samples;
+  options.max_duration = 1.5 * static_cast<double>(c.analysis.transient_orbits + c.analysis.samples + 2) * period;
+  return options;
+}
+
+// The record from the point's diagram, then, with analysis.lyapunov, its exponent. False when
+// the sweep stopped while it ran.
+template <class Model>
+bool complete_record(PointRecord& r, const Case& c, const Interruptible<Model>& sys,
+                     const analysis::OrbitDiagramPoint& p) {
+  r.work = p.work;
+  if (stopping()) return false;
+  r.status = static_cast<std::int32_t>(p.status);
+  r.recorded = p.recorded;
+  if (p.status != analysis::Status::ok) r.message = p.message;
+  for (Eigen::Index k = 0; k < std::min<Eigen::Index>(p.samples.rows(), static_cast<Eigen::Index>(r.time.size())); ++k) {
+    r.time[static_cast<std::size_t>(k)] = p.times[k];
+    r.pitch[static_cast<std::size_t>(k)] = p.samples(k, 0);
+    r.pitch_rate[static_cast<std::size_t>(k)] = p.samples(k, 1);
+  }
+  if (p.status == analysis::Status::ok) r.final_state.assign(p.final_state.data(), p.final_state.data() + p.final_state.size());
+  if (p.status == analysis::Status::ok && c.analysis.lyapunov) {
+    const double period = r.orbital_period;
+    analysis::TwoTrajectoryOptions lo;
+    lo.total_time = lyapunov_duration(c, period);
+    lo.renormalisation_interval = renormalisation_interval(c, period);
+    lo.history_stride = std::numeric_limits<long>::max();  // only the final value is kept
+    const analysis::LyapunovResult l =
+        analysis::largest_lyapunov_two_trajectory(sys, p.final_state, p.final_time, integrator_settings(c), lo);
+    r.work += l.work;
+    if (stopping()) return false;
+    if (l.status == analysis::Status::ok && l.exponents.size() > 0) r.lyapunov = l.exponents[0];
+    else r.message = "lyapunov exponent: " + std::string(analysis::to_string(l.status)) + ": " + l.message;
+  }
+  return true;
+}
+
+void record_failure(PointRecord& r, const std::exception& e) {
+  r.status = static_cast<std::int32_t>(analysis::Status::invalid_argument);
+  r.message = e.what();
+}
+
+// The point's record, or nothing when the sweep stopped while it ran.
+template <class Model>
+std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std::size_t index,
+                                         const std::vector<double>* seed) {
+  PointRecord r = empty_record(base, grid, index);
   try {
     const Case c = point_case(base, grid, index);
     const Model model = Model::from_case(c);
-    const double period = period_of(model);
-    r.orbital_period = period;
+    r.orbital_period = period_of(model);
     const Interruptible<Model> sys{&model};
     static_assert(HasSectionStepLimit<Interruptible<Model>>, "the scan's step limit must reach the integrator");
     State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
     if (seed && !seed->empty())
       x0 = carry_over(model, x0, Eigen::Map<const State>(seed->data(), static_cast<Eigen::Index>(seed->size())));
-    analysis::OrbitDiagramOptions options;
-    options.transient_crossings = c.analysis.transient_orbits;
-    options.samples = c.analysis.samples;
-    options.max_duration = 1.5 * static_cast<double>(c.analysis.transient_orbits + c.analysis.samples + 2) * period;
-    const IntegratorSettings settings = integrator_settings(c);
-    const analysis::OrbitDiagramPoint p =
-        analysis::orbit_diagram_point(sys, r.parameter, x0, 0.0, pitch_observable, settings, options);
-    r.work = p.work;
-    if (stopping()) return std::nullopt;
-    r.status = static_cast<std::int32_t>(p.status);
-    r.recorded = p.recorded;
-    if (p.status != analysis::Status::ok) r.message = p.message;
-    for (Eigen::Index k = 0; k < std::min<Eigen::Index>(p.samples.rows(), static_cast<Eigen::Index>(n)); ++k) {
-      r.time[static_cast<std::size_t>(k)] = p.times[k];
-      r.pitch[static_cast<std::size_t>(k)] = p.samples(k, 0);
-      r.pitch_rate[static_cast<std::size_t>(k)] = p.samples(k, 1);
-    }
-    if (p.status == analysis::Status::ok) r.final_state.assign(p.final_state.data(), p.final_state.data() + p.final_state.size());
-    if (p.status == analysis::Status::ok && c.analysis.lyapunov) {
-      analysis::TwoTrajectoryOptions lo;
-      lo.total_time = lyapunov_duration(c, period);
-      lo.renormalisation_interval = renormalisation_interval(c, period);
-      lo.history_stride = std::numeric_limits<long>::max();  // only the final value is kept
-      const analysis::LyapunovResult l =
-          analysis::largest_lyapunov_two_trajectory(sys, p.final_state, p.final_time, settings, lo);
-      r.work += l.work;
-      if (stopping()) return std::nullopt;
-      if (l.status == analysis::Status::ok && l.exponents.size() > 0) r.lyapunov = l.exponents[0];
-      else r.message = "lyapunov exponent: " + std::string(analysis::to_string(l.status)) + ": " + l.message;
-    }
+    const analysis::OrbitDiagramPoint p = analysis::orbit_diagram_point(
+        sys, r.parameter, x0, 0.0, pitch_observable, integrator_settings(c), diagram_options(c, r.orbital_period));
+    if (!complete_record(r, c, sys, p)) return std::nullopt;
   } catch (const std::exception& e) {
     if (stopping()) return std::nullopt;
-    r.status = static_cast<std::int32_t>(analysis::Status::invalid_argument);
-    r.message = e.what();
+    record_failure(r, e);
   }
   return r;
+}
+
+// Up to four reduced-model points in the lanes of one integration (orbit_diagram_lanes.hpp),
+// each with its own case. A point whose case is rejected is recorded as compute_point records
+// it; one on a circular orbit (whose ν is not a state), or every point if their models
+// cannot share the lanes (mixed spring laws), goes through compute_point. A point's result
+// does not depend on which points share its lanes. Nothing when the sweep stopped.
+std::optional<std::vector<PointRecord>> compute_lanes(const Case& base, const Grid& grid,
+                                                      const std::vector<std::size_t>& indices) {
+  if (indices.size() > static_cast<std::size_t>(lane_count)) throw std::logic_error("compute_lanes: too many points");
+  struct Point {
+    PointRecord record;
+    std::optional<Case> c;
+    std::optional<ReducedModel> model;
+    Interruptible<ReducedModel> sys{};
+    bool in_lanes = false;
+  };
+  std::vector<Point> points(indices.size());
+  std::array<const ReducedModel*, lane_count> models{};
+  int used = 0;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    Point& p = points[k];
+    p.record = empty_record(base, grid, indices[k]);
+    try {
+      p.c.emplace(point_case(base, grid, indices[k]));
+      p.model.emplace(ReducedModel::from_case(*p.c));
+      p.record.orbital_period = p.model->orbital_period();
+      p.sys.model = &*p.model;
+      p.in_lanes = p.model->dimension() == ReducedModelLanes::dimension;
+      if (p.in_lanes) models[used++] = &*p.model;
+    } catch (const std::exception& e) {
+      record_failure(p.record, e);
+      p.model.reset();
+    }
+  }
+  std::optional<ReducedModelLanes> lanes;
+  if (used > 0) {
+    for (int i = used; i < lane_count; ++i) models[i] = models[0];  // an unused lane computes a copy
+    try {
+      lanes.emplace(models);
+    } catch (const std::invalid_argument&) {  // mixed spring laws
+      for (Point& p : points) p.in_lanes = false;
+    }
+  }
+  if (lanes) {
+    std::array<const Interruptible<ReducedModel>*, lane_count> systems{};
+    std::array<double, lane_count> parameters{};
+    std::array<State, lane_count> x0;
+    std::array<IntegratorSettings, lane_count> settings;
+    std::array<analysis::OrbitDiagramOptions, lane_count> options;
+    std::array<Point*, lane_count> lane_point{};
+    int i = 0;
+    for (Point& p : points) {
+      if (!p.in_lanes) continue;
+      lane_point[i] = &p;
+      systems[i] = &p.sys;
+      parameters[i] = p.record.parameter;
+      x0[i] = p.model->initial_state(p.c->initial.pitch, p.c->initial.pitch_rate);
+      settings[i] = integrator_settings(*p.c);
+      options[i] = diagram_options(*p.c, p.record.orbital_period);
+      ++i;
+    }
+    const std::array<analysis::OrbitDiagramPoint, lane_count> diagram = analysis::orbit_diagram_lanes(
+        *lanes, systems, parameters, x0, 0.0, pitch_observable, settings, options, [] { return stopping(); });
+    for (int j = 0; j < used; ++j) {
+      Point& p = *lane_point[j];
+      if (!complete_record(p.record, *p.c, p.sys, diagram[j])) return std::nullopt;
+    }
+  }
+  std::vector<PointRecord> records;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (points[k].model && !points[k].in_lanes) {
+      std::optional<PointRecord> r = compute_point<ReducedModel>(base, grid, indices[k], nullptr);
+      if (!r) return std::nullopt;
+      records.push_back(std::move(*r));
+    } else {
+      records.push_back(std::move(points[k].record));
+    }
+  }
+  return records;
 }
 
 PointOutcome outcome(PointRecord r, const CheckpointHeader& header) {
@@ -162,6 +265,21 @@ std::optional<PointOutcome> OrbitDiagramTask::compute(std::size_t index, const s
                                      : compute_point<FullModel>(case_, grid_, index, seed);
   if (!r) return std::nullopt;
   return outcome(std::move(*r), checkpoint_header());
+}
+
+bool OrbitDiagramTask::in_lanes() const {
+  return case_.model.type == ModelType::reduced && !continuation() && case_.integrator.stepper == "dopri5";
+}
+
+std::size_t OrbitDiagramTask::together() const { return in_lanes() ? lane_count : 1; }
+
+std::optional<std::vector<PointOutcome>> OrbitDiagramTask::compute_together(const std::vector<std::size_t>& indices) const {
+  if (!in_lanes()) return PointTask::compute_together(indices);
+  std::optional<std::vector<PointRecord>> records = compute_lanes(case_, grid_, indices);
+  if (!records) return std::nullopt;
+  std::vector<PointOutcome> out;
+  for (PointRecord& r : *records) out.push_back(outcome(std::move(r), checkpoint_header()));
+  return out;
 }
 
 PointOutcome OrbitDiagramTask::decode(const char* payload, std::size_t size) const {

@@ -30,16 +30,21 @@ class OrbitDiagramTask : public PointTask {
   std::string command() const override { return "bifurcation"; }
   std::size_t size() const override { return grid_.size(); }
   Units units() const override { return work_units(case_, grid_.size()); }
+  // With fixed seeding and dopri5, the reduced model's points are integrated four at a time,
+  // in lanes (compute_lanes in orbit_diagram_task.cpp).
+  std::size_t together() const override;
   bool continuation() const override { return case_.analysis.seeding == "continuation"; }
   CheckpointHeader checkpoint_header() const override;
   std::string where(std::int64_t index) const override;
   std::string grid_text() const override { return grid_.parameter; }
   std::string group() const override { return "/bifurcation"; }
   std::optional<PointOutcome> compute(std::size_t index, const std::vector<double>* seed) const override;
+  std::optional<std::vector<PointOutcome>> compute_together(const std::vector<std::size_t>& indices) const override;
   PointOutcome decode(const char* payload, std::size_t size) const override;
   void write(ResultFile& out, const std::vector<PointOutcome>& points, const std::string& shard) const override;
 
  private:
+  bool in_lanes() const;  // reduced model, fixed seeding, dopri5
   Case case_;
   Grid grid_;
 };

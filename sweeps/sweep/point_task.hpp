@@ -55,6 +55,20 @@ class PointTask {
   // Computes point i, seeded (continuation) by its predecessor's seed or from the case
   // (nullptr). Returns nothing when interrupted (stopping()): such a point is never recorded.
   virtual std::optional<PointOutcome> compute(std::size_t index, const std::vector<double>* seed) const = 0;
+  // How many independent points (no continuation) the task computes at once, and their
+  // computation: the driver hands it up to together() points of consecutive units, and
+  // compute_together gives each point the result that compute gives it alone (the reduced
+  // model's lanes, orbit_diagram_task.hpp). By default one by one. Nothing when interrupted.
+  virtual std::size_t together() const { return 1; }
+  virtual std::optional<std::vector<PointOutcome>> compute_together(const std::vector<std::size_t>& indices) const {
+    std::vector<PointOutcome> out;
+    for (const std::size_t i : indices) {
+      std::optional<PointOutcome> o = compute(i, nullptr);
+      if (!o) return std::nullopt;
+      out.push_back(std::move(*o));
+    }
+    return out;
+  }
   // An outcome from its payload; throws CheckpointError when the payload does not decode.
   virtual PointOutcome decode(const char* payload, std::size_t size) const = 0;
   // Writes the task's group into `out` from every point's outcome, sorted by index; `shard`
