@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "../support/paper_model.hpp"
 #include "tether/analysis/orbit_diagram.hpp"
 #include "tether/analysis/orbit_diagram_lanes.hpp"
 #include "tether/constants.hpp"
@@ -21,13 +22,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-ReducedModel paper_model(double e, SpringLaw law = SpringLaw::two_sided) {
-  Case c;
-  c.model.type = ModelType::reduced;
-  c.model.spring = law;
-  c.orbit.eccentricity = e;
-  return ReducedModel::from_case(c);
-}
+using test::paper_model;
 
 const auto pitch = [](const ReducedModel& m, const State& x, double t) -> Eigen::VectorXd {
   Eigen::VectorXd v(2);

@@ -19,6 +19,7 @@
 #include <numeric>
 #include <vector>
 
+#include "../support/paper_model.hpp"
 #include "tether/analysis/chaos_indicators.hpp"
 #include "tether/analysis/lyapunov.hpp"
 #include "tether/analysis/poincare.hpp"
@@ -33,13 +34,7 @@ namespace {
 
 constexpr double theta0 = constants::pi / 150;
 
-ReducedModel paper_model(double e, SpringLaw spring = SpringLaw::two_sided) {
-  Case c;
-  c.model.type = ModelType::reduced;
-  c.model.spring = spring;
-  c.orbit.eccentricity = e;
-  return ReducedModel::from_case(c);
-}
+using test::paper_model;
 
 IntegratorSettings settings() {
   IntegratorSettings s;
