@@ -216,7 +216,7 @@ void run_unit(const Unit& unit, Work& w) {
 }
 
 // Units k0, ... of independent points (fixed seeding), up to task.together() of them: the
-// points not done yet, computed together.
+// points not done yet, computed together (for a task that computes one at a time, one unit).
 void run_together(const Units& units, std::size_t k0, std::size_t count, Work& w) {
   std::vector<std::size_t> indices;
   for (std::size_t k = k0; k < k0 + count; ++k) {
@@ -231,10 +231,10 @@ void run_together(const Units& units, std::size_t k0, std::size_t count, Work& w
 }
 
 void run_units(const Units& units, Work& w, int threads) {
-  // Units of one independent point each go to the task several at a time when it computes
-  // them together; the units, and so the shards' and ranks' points, stay those of grid.hpp.
-  const bool batched = w.task.together() > 1 && !w.task.continuation();
-  const std::size_t per_batch = batched ? w.task.together() : 1;
+  // Units of independent points go to the task together() at a time; the units, and so the
+  // shards' and ranks' points, stay those of grid.hpp.
+  const bool batched = !w.task.continuation();
+  const std::size_t per_batch = batched ? std::max<std::size_t>(1, w.task.together()) : 1;
   const long n = static_cast<long>((units.size() + per_batch - 1) / per_batch);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long b = 0; b < n; ++b) {

@@ -155,9 +155,9 @@ std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std
 
 // Up to four reduced-model points in the lanes of one integration (orbit_diagram_lanes.hpp),
 // each with its own case. A point whose case is rejected is recorded as compute_point records
-// it; one on a circular orbit (whose ν is not a state), or every point if their models
-// cannot share the lanes (mixed spring laws), goes through compute_point. A point's result
-// does not depend on which points share its lanes. Nothing when the sweep stopped.
+// it; one on a circular orbit (whose ν is not a state) goes through compute_point, and so do
+// all of them if the lanes' integration throws. A point's result does not depend on which
+// points share its lanes. Nothing when the sweep stopped.
 std::optional<std::vector<PointRecord>> compute_lanes(const Case& base, const Grid& grid,
                                                       const std::vector<std::size_t>& indices) {
   if (indices.size() > static_cast<std::size_t>(lane_count)) throw std::logic_error("compute_lanes: too many points");
@@ -168,8 +168,14 @@ std::optional<std::vector<PointRecord>> compute_lanes(const Case& base, const Gr
     Interruptible<ReducedModel> sys{};
     bool in_lanes = false;
   };
-  std::vector<Point> points(indices.size());
+  std::vector<Point> points(indices.size());  // sized once: sys points into model
   std::array<const ReducedModel*, lane_count> models{};
+  std::array<const Interruptible<ReducedModel>*, lane_count> systems{};
+  std::array<double, lane_count> parameters{};
+  std::array<State, lane_count> x0;
+  std::array<IntegratorSettings, lane_count> settings;
+  std::array<analysis::OrbitDiagramOptions, lane_count> options;
+  std::array<Point*, lane_count> lane_point{};
   int used = 0;
   for (std::size_t k = 0; k < indices.size(); ++k) {
     Point& p = points[k];
@@ -180,44 +186,39 @@ std::optional<std::vector<PointRecord>> compute_lanes(const Case& base, const Gr
       p.record.orbital_period = p.model->orbital_period();
       p.sys.model = &*p.model;
       p.in_lanes = p.model->dimension() == ReducedModelLanes::dimension;
-      if (p.in_lanes) models[used++] = &*p.model;
+      if (!p.in_lanes) continue;
+      models[used] = &*p.model;
+      systems[used] = &p.sys;
+      parameters[used] = p.record.parameter;
+      x0[used] = p.model->initial_state(p.c->initial.pitch, p.c->initial.pitch_rate);
+      settings[used] = integrator_settings(*p.c);
+      options[used] = diagram_options(*p.c, p.record.orbital_period);
+      lane_point[used++] = &p;
     } catch (const std::exception& e) {
+      if (stopping()) return std::nullopt;
       record_failure(p.record, e);
       p.model.reset();
+      p.in_lanes = false;
     }
   }
-  std::optional<ReducedModelLanes> lanes;
   if (used > 0) {
-    for (int i = used; i < lane_count; ++i) models[i] = models[0];  // an unused lane computes a copy
+    for (int i = used; i < lane_count; ++i) models[i] = models[0];  // the RHS of an unused lane
     try {
-      lanes.emplace(models);
-    } catch (const std::invalid_argument&) {  // mixed spring laws
-      for (Point& p : points) p.in_lanes = false;
-    }
-  }
-  if (lanes) {
-    std::array<const Interruptible<ReducedModel>*, lane_count> systems{};
-    std::array<double, lane_count> parameters{};
-    std::array<State, lane_count> x0;
-    std::array<IntegratorSettings, lane_count> settings;
-    std::array<analysis::OrbitDiagramOptions, lane_count> options;
-    std::array<Point*, lane_count> lane_point{};
-    int i = 0;
-    for (Point& p : points) {
-      if (!p.in_lanes) continue;
-      lane_point[i] = &p;
-      systems[i] = &p.sys;
-      parameters[i] = p.record.parameter;
-      x0[i] = p.model->initial_state(p.c->initial.pitch, p.c->initial.pitch_rate);
-      settings[i] = integrator_settings(*p.c);
-      options[i] = diagram_options(*p.c, p.record.orbital_period);
-      ++i;
-    }
-    const std::array<analysis::OrbitDiagramPoint, lane_count> diagram = analysis::orbit_diagram_lanes(
-        *lanes, systems, parameters, x0, 0.0, pitch_observable, settings, options, [] { return stopping(); });
-    for (int j = 0; j < used; ++j) {
-      Point& p = *lane_point[j];
-      if (!complete_record(p.record, *p.c, p.sys, diagram[j])) return std::nullopt;
+      const std::array<analysis::OrbitDiagramPoint, lane_count> diagram =
+          analysis::orbit_diagram_lanes(ReducedModelLanes(models), systems, parameters, x0, 0.0, pitch_observable,
+                                        settings, options, [] { return stopping(); });
+      for (int i = 0; i < used; ++i) {
+        Point& p = *lane_point[i];
+        try {
+          if (!complete_record(p.record, *p.c, p.sys, diagram[i])) return std::nullopt;
+        } catch (const std::exception& e) {  // the point's exponent, as compute_point records it
+          if (stopping()) return std::nullopt;
+          record_failure(p.record, e);
+        }
+      }
+    } catch (const std::exception&) {  // then each point alone, which records its own failure
+      if (stopping()) return std::nullopt;
+      for (int i = 0; i < used; ++i) lane_point[i]->in_lanes = false;
     }
   }
   std::vector<PointRecord> records;
@@ -267,8 +268,18 @@ std::optional<PointOutcome> OrbitDiagramTask::compute(std::size_t index, const s
   return outcome(std::move(*r), checkpoint_header());
 }
 
+// The lanes pay in AVX2 builds (lanes.hpp), for independent points on eccentric orbits: the
+// swept e, unless it stays 0, or the case's.
 bool OrbitDiagramTask::in_lanes() const {
-  return case_.model.type == ModelType::reduced && !continuation() && case_.integrator.stepper == "dopri5";
+#ifdef __AVX2__
+  const auto positive = [](double e) { return e > 0.0; };
+  const bool eccentric = grid_.parameter != "orbit.eccentricity" ? case_.orbit.eccentricity > 0.0
+                         : grid_.listed.empty()                 ? grid_.from > 0.0 || grid_.to > 0.0
+                                                                : std::any_of(grid_.listed.begin(), grid_.listed.end(), positive);
+  return case_.model.type == ModelType::reduced && !continuation() && case_.integrator.stepper == "dopri5" && eccentric;
+#else
+  return false;
+#endif
 }
 
 std::size_t OrbitDiagramTask::together() const { return in_lanes() ? lane_count : 1; }

@@ -56,9 +56,10 @@ class PointTask {
   // (nullptr). Returns nothing when interrupted (stopping()): such a point is never recorded.
   virtual std::optional<PointOutcome> compute(std::size_t index, const std::vector<double>* seed) const = 0;
   // How many independent points (no continuation) the task computes at once, and their
-  // computation: the driver hands it up to together() points of consecutive units, and
-  // compute_together gives each point the result that compute gives it alone (the reduced
-  // model's lanes, orbit_diagram_task.hpp). By default one by one. Nothing when interrupted.
+  // computation: the driver hands it the points of up to together() consecutive units, and
+  // a point's result does not depend on which points it is computed with (the reduced
+  // model's lanes, orbit_diagram_task.hpp). By default one by one, as compute. Nothing when
+  // interrupted.
   virtual std::size_t together() const { return 1; }
   virtual std::optional<std::vector<PointOutcome>> compute_together(const std::vector<std::size_t>& indices) const {
     std::vector<PointOutcome> out;

@@ -56,7 +56,7 @@ std::array<OrbitDiagramPoint, lane_count> in_lanes(const std::array<const Reduce
   std::array<const ReducedModel*, lane_count> filled = models;
   std::array<double, lane_count> parameters{};
   for (int i = 0; i < lane_count; ++i) {
-    if (!filled[i]) filled[i] = models[0];
+    if (!filled[i] || filled[i]->dimension() != ReducedModelLanes::dimension) filled[i] = models[0];
     if (!models[i]) continue;
     parameters[i] = models[i]->parameters().orbit.e;
     if (x0[i].size() == 0) x0[i] = models[i]->initial_state(theta0, 0.0);
@@ -129,8 +129,8 @@ TEST_CASE("orbit_diagram_lanes: a lane's point does not depend on the other lane
   const auto last = in_lanes({&d, &c, nullptr, &a}, options);
   CHECK(same_bits(first[0], last[3]));
   CHECK(same_bits(first[3], last[0]));
-  CHECK(last[2].samples.size() == 0);  // the unused lane
-  CHECK(last[2].recorded == 0);
+  CHECK(last[2].status == Status::invalid_argument);  // the unused lane
+  CHECK(last[2].message == "unused lane");
 }
 
 TEST_CASE("orbit_diagram_lanes: failures are orbit_diagram_point's", "[orbit_diagram][lanes]") {
@@ -146,9 +146,26 @@ TEST_CASE("orbit_diagram_lanes: failures are orbit_diagram_point's", "[orbit_dia
     CHECK(lanes[2].status == Status::invalid_argument);
     CHECK(lanes[3].status == Status::invalid_argument);
     CHECK(same_outcome(lanes[0], alone(m, options[0]), 1e-9));
-    CHECK(same_outcome(lanes[1], alone(n, options[1]), 0.0));
+    CHECK(same_bits(lanes[1], alone(n, options[1])));  // no step at all: no RHS call either
     CHECK(same_outcome(lanes[2], alone(m, options[2]), 0.0));
     CHECK(same_outcome(lanes[3], alone(n, options[3]), 0.0));
+    // Negative transients are refused as poincare_section refuses them.
+    std::array<OrbitDiagramOptions, lane_count> negative;
+    negative.fill(options_for(m));
+    negative[1].transient_crossings = -1;
+    const auto refused = in_lanes({&m, &m, nullptr, nullptr}, negative);
+    CHECK(refused[1].status == Status::invalid_argument);
+    CHECK(same_bits(refused[1], alone(m, negative[1])));
+    CHECK(refused[0].status == Status::ok);
+  }
+  SECTION("a system of another dimension than the lanes'") {
+    const ReducedModel circular = paper_model(0.0);
+    std::array<OrbitDiagramOptions, lane_count> options;
+    options.fill(options_for(m));
+    const auto lanes = in_lanes({&m, &circular, nullptr, nullptr}, options);
+    CHECK(lanes[1].status == Status::invalid_argument);
+    CHECK_THAT(lanes[1].message, Contains("system dimension 4 differs from the lanes' 5"));
+    CHECK(lanes[0].status == Status::ok);
   }
   SECTION("a state of the wrong size, a non-finite state") {
     std::array<OrbitDiagramOptions, lane_count> options;

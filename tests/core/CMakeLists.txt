@@ -1,5 +1,6 @@
 tether_test_suite(test_core
   test_case.cpp
+  test_dopri5_lanes.cpp
   test_full_model.cpp
   test_full_model_forces.cpp
   test_full_model_jacobian.cpp

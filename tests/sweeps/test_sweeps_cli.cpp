@@ -100,6 +100,12 @@ TEST_CASE("fixed seeding: 1 or 2 threads, 2 merged shards and 2 MPI ranks give t
   check_same_everywhere("fixed", "");
 }
 
+TEST_CASE("fixed seeding with Lyapunov exponents, four points in lanes: the same bits every way", "[sweeps][cli]") {
+  // The reduced model's points share lanes (orbit_diagram_task.hpp); each point's exponent
+  // then runs from its lane's final state.
+  check_same_everywhere("lanes", "--analysis.lyapunov=true --analysis.lyapunov_time=20000");
+}
+
 TEST_CASE("continuation chains with Lyapunov exponents: the same bits every way", "[sweeps][cli]") {
   check_same_everywhere("chains", "--analysis.seeding=continuation --analysis.continuation_block=2 "
                                   "--analysis.lyapunov=true --analysis.lyapunov_time=20000");

@@ -14,7 +14,9 @@
 //                                     with their published exponents (used by the tests)
 
 // The system interface, the integrators and the build's version.
+#include "tether/dopri5_lanes.hpp"
 #include "tether/integrator.hpp"
+#include "tether/lanes.hpp"
 #include "tether/system.hpp"
 #include "tether/version.hpp"
 
@@ -40,6 +42,7 @@
 #include "tether/analysis/lyapunov.hpp"
 #include "tether/analysis/lyapunov_ensemble.hpp"
 #include "tether/analysis/orbit_diagram.hpp"
+#include "tether/analysis/orbit_diagram_lanes.hpp"
 #include "tether/analysis/periodic_orbit.hpp"
 #include "tether/analysis/periods.hpp"
 #include "tether/analysis/poincare.hpp"

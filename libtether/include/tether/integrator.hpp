@@ -91,6 +91,21 @@ inline IntegrationError step_budget_exhausted(double t, long max_steps) {
                                  " steps taken (integrator.max_steps); the step size has shrunk or max_step is tiny");
 }
 
+// The cause of a failed step-size control, as DenseIntegrator reports it (Odeint's text inside).
+inline std::string step_control_failed(const std::string& odeint_text) {
+  return "step size control failed (" + odeint_text + ")";
+}
+// Odeint's text for `trials` failed trials of one step (its failed_step_checker's own).
+inline std::string trial_limit_text(int trials) {
+  boost::numeric::odeint::failed_step_checker checker(trials);
+  try {
+    for (int i = 0; i <= trials; ++i) checker();
+  } catch (const boost::numeric::odeint::step_adjustment_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // Steps that move x but not t, in a row, after which an integration fails (DenseIntegrator::step).
 inline constexpr long max_stalled_steps = 1000;
 inline IntegrationError step_stalled(double t, double step) {
@@ -554,7 +569,7 @@ class DenseIntegrator {
     try {
       f();
     } catch (const odeint::odeint_error& e) {
-      throw IntegrationError(current_time(), std::string("step size control failed (") + e.what() + ")");
+      throw IntegrationError(current_time(), step_control_failed(e.what()));
     } catch (const std::domain_error& e) {
       throw IntegrationError(current_time(), e.what());
     }

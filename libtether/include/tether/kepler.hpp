@@ -84,7 +84,7 @@ class BasicAnomalyRates {
       mu_p2_[i] = orbits[i]->mu_p2_;
     }
   }
-  Values operator()(T nu) const {
+  Values operator()(const T& nu) const {
     const BasicSinCos<T> t = sin_cos(nu);  // inline: glibc's sincos call was 22% of the reduced Fig. 14 sweep
     const T w = 1.0 + e_ * t.cos;
     const T w2 = w * w;

@@ -12,10 +12,13 @@
 // functions below have double overloads, so that one template serves the scalar path and
 // the lanes (reduced_model.hpp, sin_cos.hpp).
 //
-// These headers are included by code built without AVX too (a user's, the x86-64 baseline):
-// there GCC warns that a 32-byte vector passed by value changes the ABI (-Wpsabi). The
-// functions that pass Lanes by value are always inlined, so no call crosses that ABI, and
-// the warning is silenced around them (TETHER_LANES_BEGIN/END, also in sin_cos.hpp).
+// These headers are included by code built without AVX too (a user's, the x86-64 baseline),
+// where a 32-byte vector passed or returned by value has another ABI than in tether's
+// x86-64-v3 objects (GCC warns: -Wpsabi). So a function that does so is always inlined, and
+// any other takes Lanes by const reference, and no call between two objects can cross that
+// ABI; the warning is silenced around the definitions (TETHER_LANES_BEGIN/END). Built
+// without AVX the lanes still compute the same bits, in two SSE2 halves; the sweep uses them
+// only in AVX2 builds (orbit_diagram_task.cpp).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -35,11 +38,11 @@ inline constexpr int lane_count = 4;
 typedef double Lanes __attribute__((vector_size(32)));
 typedef std::int64_t LaneMask __attribute__((vector_size(32)));
 
-[[gnu::always_inline]] inline Lanes broadcast(double v) { return Lanes{v, v, v, v}; }
+[[gnu::always_inline]] inline Lanes lane_broadcast(double v) { return Lanes{v, v, v, v}; }
 
 [[gnu::always_inline]] inline Lanes lane_sqrt(Lanes v) {
   Lanes r;
-  for (int i = 0; i < lane_count; ++i) r[i] = std::sqrt(v[i]);  // one vsqrtpd
+  for (int i = 0; i < lane_count; ++i) r[i] = std::sqrt(v[i]);  // one vsqrtpd with x86-64-v3 and -fno-math-errno
   return r;
 }
 [[gnu::always_inline]] inline double lane_sqrt(double v) { return std::sqrt(v); }
@@ -52,13 +55,13 @@ typedef std::int64_t LaneMask __attribute__((vector_size(32)));
 
 [[gnu::always_inline]] inline Lanes lane_nearbyint(Lanes v) {
   Lanes r;
-  for (int i = 0; i < lane_count; ++i) r[i] = std::nearbyint(v[i]);  // one vroundpd
+  for (int i = 0; i < lane_count; ++i) r[i] = std::nearbyint(v[i]);  // one vroundpd with x86-64-v3
   return r;
 }
 [[gnu::always_inline]] inline double lane_nearbyint(double v) { return std::nearbyint(v); }
 
-// a where mask is set, else b, lane by lane (bitwise, so it needs no vector ?:).
-[[gnu::always_inline]] inline Lanes select(LaneMask mask, Lanes a, Lanes b) {
+// a where mask is set, else b, lane by lane (bitwise: Clang has no ?: on these vectors).
+[[gnu::always_inline]] inline Lanes lane_select(LaneMask mask, Lanes a, Lanes b) {
   LaneMask ia, ib;
   std::memcpy(&ia, &a, sizeof a);
   std::memcpy(&ib, &b, sizeof b);
@@ -67,9 +70,9 @@ typedef std::int64_t LaneMask __attribute__((vector_size(32)));
   std::memcpy(&out, &r, sizeof out);
   return out;
 }
-[[gnu::always_inline]] inline double select(bool mask, double a, double b) { return mask ? a : b; }
+[[gnu::always_inline]] inline double lane_select(bool mask, double a, double b) { return mask ? a : b; }
 
-[[gnu::always_inline]] inline bool any(LaneMask m) {
+[[gnu::always_inline]] inline bool lane_any(LaneMask m) {
   for (int i = 0; i < lane_count; ++i)
     if (m[i]) return true;
   return false;

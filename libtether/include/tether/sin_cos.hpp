@@ -41,7 +41,7 @@ namespace detail {
 inline double fused(double a, double b, double c) { return std::fma(a, b, c); }
 [[gnu::always_inline]] inline Lanes fused(Lanes a, Lanes b, Lanes c) {
   Lanes r;
-  for (int i = 0; i < lane_count; ++i) r[i] = std::fma(a[i], b[i], c[i]);  // one vfmadd
+  for (int i = 0; i < lane_count; ++i) r[i] = std::fma(a[i], b[i], c[i]);  // one vfmadd with x86-64-v3
   return r;
 }
 
@@ -57,13 +57,13 @@ inline SinCos place(double k, double s, double c) {
   Lanes q;
   for (int i = 0; i < lane_count; ++i) q[i] = k[i] - 4.0 * std::floor(0.25 * k[i]);
   const LaneMask odd = (q == 1.0) | (q == 3.0), second_half = q >= 2.0, cos_negative = (q == 1.0) | (q == 2.0);
-  const Lanes a = select(odd, c, s), b = select(odd, s, c);
-  return {select(second_half, -a, a), select(cos_negative, -b, b)};
+  const Lanes a = lane_select(odd, c, s), b = lane_select(odd, s, c);
+  return {lane_select(second_half, -a, a), lane_select(cos_negative, -b, b)};
 }
 
 // |x| < 2^30.
 template <class T>
-BasicSinCos<T> sin_cos_reduced(T x) {
+[[gnu::always_inline]] inline BasicSinCos<T> sin_cos_reduced(const T& x) {
   constexpr double two_over_pi = 6.36619772367581382433e-01;
   constexpr double pio2_hi = 1.57079632679489655800e+00;  // π/2 rounded to a double
   constexpr double pio2_lo = 6.12323399573676603587e-17;  // π/2 − pio2_hi
@@ -96,7 +96,7 @@ inline SinCos sin_cos(double x) noexcept {
 
 // Four arguments at once, each lane as sin_cos(double) gives it.
 [[gnu::always_inline]] inline BasicSinCos<Lanes> sin_cos(Lanes x) noexcept {
-  if (any(!(lane_abs(x) < 1073741824.0))) {
+  if (lane_any(!(lane_abs(x) < 1073741824.0))) {
     BasicSinCos<Lanes> out;
     for (int i = 0; i < lane_count; ++i) {
       const SinCos one = sin_cos(x[i]);

@@ -243,6 +243,14 @@ class SectionScanner {
   State scratch_;
 };
 
+// What is wrong with a scan's options, or empty.
+inline std::string scan_problem(const PoincareOptions& options, double t0) {
+  if (options.max_crossings < 0) return describe("max_crossings", options.max_crossings, "[0, inf)");
+  if (options.transient_crossings < 0) return describe("transient_crossings", options.transient_crossings, "[0, inf)");
+  if (!(options.t_max >= t0)) return describe("t_max", options.t_max, "[t0, inf]");
+  return "";
+}
+
 // A scan's end: where it stopped and why. reached_t_max: at t_max, from the integrator at
 // current_time >= t_max (interpolated back by state_at) or at t_max = t0; otherwise at the
 // last recorded crossing (or where the scan started, with none recorded).
@@ -281,11 +289,7 @@ PoincareResult poincare_section(const S& sys, const State& x0, double t0, const 
                      " differs from the system dimension " + std::to_string(x0.size()));
     }
   }
-  if (options.max_crossings < 0) return invalid(detail::describe("max_crossings", options.max_crossings, "[0, inf)"));
-  if (options.transient_crossings < 0) {
-    return invalid(detail::describe("transient_crossings", options.transient_crossings, "[0, inf)"));
-  }
-  if (!(options.t_max >= t0)) return invalid(detail::describe("t_max", options.t_max, "[t0, inf]"));
+  if (std::string m = detail::scan_problem(options, t0); !m.empty()) return invalid(std::move(m));
 
   DenseIntegrator<S> integrator(sys, settings);
   integrator.initialize(x0, t0);

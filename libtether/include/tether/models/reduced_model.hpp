@@ -87,11 +87,12 @@ class ReducedModel {
   friend class ReducedModelLanes;
   // The RHS given the frame, for one state (T = double) or four (T = Lanes).
   template <class T>
-  struct Frame4 {
+  struct FrameRates {
     T r0, nu_dot, nu_ddot, mu_over_r2;
   };
   template <class T, class Q, class D>
-  static void motion(const Q& q, const Frame4<T>& f, T mu, T stiffness, T length, bool tension_only, D& dqdt);
+  static void motion(const Q& q, const FrameRates<T>& f, const T& mu, const T& stiffness, const T& length,
+                     bool tension_only, D& dqdt);
 
   Parameters p_;
   AnomalyRates rates_;
@@ -116,15 +117,15 @@ inline double ReducedModel::radial_force(double s) const {
 }
 
 template <class T, class Q, class D>
-inline void ReducedModel::motion(const Q& q, const Frame4<T>& f, T mu, T stiffness, T length, bool tension_only,
-                                 D& dqdt) {
+inline void ReducedModel::motion(const Q& q, const FrameRates<T>& f, const T& mu, const T& stiffness, const T& length,
+                                 bool tension_only, D& dqdt) {
   const T x = q[0], vx = q[1], y = q[2], vy = q[3];
   const T Y = y + f.r0;
   const T D2 = x * x + Y * Y;
   const T g = mu / (D2 * lane_sqrt(D2));
   const T s = lane_sqrt(x * x + y * y);  // not hypot: |x|, |y| << 1e150, and hypot is a slow call
   T force = stiffness * (s - length);    // radial_force()
-  if (tension_only) force = select(s < length, T{} + 0.0, force);
+  if (tension_only) force = lane_select(s < length, T{} + 0.0, force);
   const T spring = force / s;
   const T w2 = f.nu_dot * f.nu_dot;
   dqdt[0] = vx;
@@ -137,7 +138,7 @@ inline void ReducedModel::motion(const Q& q, const Frame4<T>& f, T mu, T stiffne
 
 inline void ReducedModel::operator()(const State& q, State& dqdt, double t) const {
   const Frame f = frame(q, t);
-  motion(q, Frame4<double>{f.r0, f.nu_dot, f.nu_ddot, f.mu_over_r2}, p_.mu, p_.stiffness, p_.length,
+  motion(q, FrameRates<double>{f.r0, f.nu_dot, f.nu_ddot, f.mu_over_r2}, p_.mu, p_.stiffness, p_.length,
          p_.spring == SpringLaw::tension_only, dqdt);
   if (!circular_) dqdt[4] = f.nu_dot;
 }
@@ -153,7 +154,7 @@ class ReducedModelLanes {
   explicit ReducedModelLanes(const std::array<const ReducedModel*, lane_count>& models);
   void operator()(const Lanes* q, Lanes* dqdt) const {  // autonomous: ν is a state
     const BasicAnomalyRates<Lanes>::Values r = rates_(q[4]);
-    ReducedModel::motion(q, ReducedModel::Frame4<Lanes>{r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2}, mu_,
+    ReducedModel::motion(q, ReducedModel::FrameRates<Lanes>{r.radius, r.nu_dot, r.nu_ddot, r.mu_over_r2}, mu_,
                          stiffness_, length_, tension_only_, dqdt);
     dqdt[4] = r.nu_dot;
   }
