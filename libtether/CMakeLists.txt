@@ -17,6 +17,7 @@ add_library(tether_core STATIC
   src/full_model.cpp
   src/full_model_forces.cpp
   src/full_model_jacobian.cpp
+  src/full_model_solver.cpp
   src/kepler.cpp
   src/reduced_model.cpp
   src/rigid_dumbbell.cpp

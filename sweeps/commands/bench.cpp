@@ -180,6 +180,14 @@ int bench(int argc, const char* const* argv) {
     rhs.setOnes();  // a fresh right-hand side each time, so that repeated solves cannot underflow
     solver.solve(rhs);
   }, 2000);
+  // The same in the model's own structure (FullModel::ShiftedSolver), the path RODAS takes.
+  FullModel::ShiftedSolver structured;
+  const double ns_linearise = best_ns_per_call([&] { structured.linearise(ideal_model, x_fig4, 0.0); }, 200);
+  const double ns_structured_factorise = best_ns_per_call([&] { structured.factorise(1.0 / (0.25 * 4.0)); }, 200);
+  const double ns_structured_solve = best_ns_per_call([&] {
+    rhs.setOnes();
+    structured.solve(rhs);
+  }, 2000);
 
   std::printf("tether bench (n = %d, rtol = %g, atol = %g, stepper %s)\n", c.model.nodes, c.integrator.rtol,
               c.integrator.atol, c.integrator.stepper.c_str());
@@ -203,9 +211,11 @@ int bench(int argc, const char* const* argv) {
                 static_cast<long>(f.k), f.ns, f.ns / t_ideal, f.duration, f.calls,
                 static_cast<double>(f.calls) / static_cast<double>(flow_calls), flow_calls);
   }
-  std::printf("  RODAS step parts, full model:       J %.1f us, KLU factorisation of I/(γh) − J %.1f us, "
-              "one solve %.1f us (a step: 1 J, 1 factorisation, 6 solves, 7 RHS calls)\n",
-              ns_jacobian / 1e3, ns_factorise / 1e3, ns_solve / 1e3);
+  std::printf("  RODAS step parts, full model (a step: 1 J, 1 factorisation of I/(γh) − J, 6 solves, 7 RHS calls):\n"
+              "    in the model's structure:        J's blocks %.1f us, factorisation %.1f us, one solve %.2f us\n"
+              "    sparse J and KLU:                J %.1f us, factorisation %.1f us, one solve %.2f us\n",
+              ns_linearise / 1e3, ns_structured_factorise / 1e3, ns_structured_solve / 1e3, ns_jacobian / 1e3,
+              ns_factorise / 1e3, ns_solve / 1e3);
   return 0;
 }
 

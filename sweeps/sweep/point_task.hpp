@@ -84,11 +84,12 @@ bool stopping();
 // A model, made interruptible: once stopping(), the next RHS call throws std::domain_error,
 // which the integrator turns into an IntegrationError, so points in flight end within one
 // step. One relaxed atomic load per RHS call is free next to the RHS itself. It forwards the
-// model's section and its step limit, state check, switches and Jacobian (rodas) and Jacobian
-// products (tangent flows).
+// model's section and its step limit, state check, switches, Jacobian and solver of W (rodas)
+// and Jacobian products (tangent flows).
 template <class M>
 struct Interruptible {
   const M* model;
+  using ShiftedSolver = ForwardedShiftedSolver<Interruptible, M>;
   Eigen::Index dimension() const { return model->dimension(); }
   void operator()(const State& x, State& dxdt, double t) const {
     if (stopping()) throw std::domain_error("interrupted by a signal");

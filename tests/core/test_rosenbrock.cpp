@@ -2,6 +2,7 @@
 // Kepler problem, L-stability on a stiff linear system with a closed-form solution, and the
 // full model followed through a slack episode against a tight Dormand-Prince run.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -145,6 +146,67 @@ TEST_CASE("RODAS follows the full model through slack episodes and converges", "
   }
   INFO("position error " << errors[0] << " m at 1e-6, " << errors[1] << " m at 1e-9");
   CHECK(errors[1] < errors[0] / 30.0);
+}
+
+// The full model seen without its own solver of W: RODAS then factorises the sparse J with KLU.
+struct GeneralSolverOnly {
+  FullModel model;
+  Eigen::Index dimension() const { return model.dimension(); }
+  void operator()(const State& x, State& dxdt, double t) const { model(x, dxdt, t); }
+  FullModel::SparseMatrix jacobian(const State& x, double t) const { return model.jacobian(x, t); }
+};
+
+TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the same solution", "[integrator][rosenbrock]") {
+  // n = 5: two orbits of the pitch libration, and 200 s with S thrown at M at 2 m/s (slack
+  // episodes, as above). The solvers differ by rounding (full_model_jacobian's test), so:
+  // - with the same fixed steps the runs end within rounding of each other, amplified by the
+  //   flow: bound 1e-10 of the tether's 1e4 m scale (measured 1.6e-8 m and 7.9e-8 m);
+  // - adaptive at 1e-8 the controller's choices differ continuously, so the runs differ by
+  //   their own global errors: each within 10× the other's error against a 1e-12 Dormand-Prince
+  //   run, or 1e-12 of the scale (measured: 4.9e-8 against 5.1e-8 m; 9.0e-6 against 5.8e-5 m).
+  Case c;
+  set_case_value(c, "model.type", "full");
+  set_case_value(c, "model.nodes", "5");
+  const FullModel model = FullModel::from_case(c);
+  const GeneralSolverOnly general{model};
+  static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly>);
+  for (const double throw_speed : {0.0, 2.0}) {
+    State x0 = model.initial_state(0.1, 0.0);
+    const int sub = model.node_count() - 1;
+    x0.segment<3>(model.velocity_index(sub)) -= throw_speed * model.relative_position(x0, sub).normalized();
+    const double t_end = throw_speed > 0.0 ? 200.0 : 2.0 * model.parameters().orbit.period();
+    const auto relative = Eigen::seqN(3, 3 * (model.node_count() - 1));  // ρ_1 .. ρ_S [m]
+    const double scale = x0(relative).lpNorm<Eigen::Infinity>();
+    INFO("S thrown at " << throw_speed << " m/s");
+    IntegratorSettings s;
+    s.rtol = s.atol = 1e-8;
+    auto structured = DenseRodas<FullModel>::make(s);
+    auto klu = DenseRodas<GeneralSolverOnly>::make(s);
+    structured.initialize(x0, 0.0, 1e-2);
+    klu.initialize(x0, 0.0, 1e-2);
+    const double h = throw_speed > 0.0 ? 0.05 : 5.0;
+    for (int k = 0; k < static_cast<int>(t_end / h); ++k) {
+      structured.step_exactly(model, h);
+      klu.step_exactly(general, h);
+    }
+    CHECK((structured.current_state() - klu.current_state())(relative).lpNorm<Eigen::Infinity>() < 1e-10 * scale);
+
+    IntegratorSettings tight;
+    tight.rtol = tight.atol = 1e-12;
+    const State reference = integrate_observed(model, x0, 0.0, t_end, t_end, tight, [](double, const State&) { return true; });
+    structured.initialize(x0, 0.0, 1e-2);
+    klu.initialize(x0, 0.0, 1e-2);
+    while (structured.current_time() < t_end) structured.do_step(model);
+    while (klu.current_time() < t_end) klu.do_step(general);
+    State xs(x0.size()), xk(x0.size());
+    structured.calc_state(t_end, xs);
+    klu.calc_state(t_end, xk);
+    const double error_structured = (xs - reference)(relative).lpNorm<Eigen::Infinity>();
+    const double error_klu = (xk - reference)(relative).lpNorm<Eigen::Infinity>();
+    INFO("errors against the reference: structured " << error_structured << " m, KLU " << error_klu << " m");
+    CHECK(error_structured < 10.0 * std::max(error_klu, 1e-12 * scale));
+    CHECK(error_klu < 10.0 * std::max(error_structured, 1e-12 * scale));
+  }
 }
 
 TEST_CASE("integrator.stepper = rodas is refused for a system without a Jacobian", "[integrator][rosenbrock]") {

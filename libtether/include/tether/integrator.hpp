@@ -451,6 +451,7 @@ struct CountingSystem {
     (*system)(x, dxdt, t);
   }
   Eigen::Index dimension() const { return system->dimension(); }
+  const S& model() const { return *system; }  // for S's own solvers (rosenbrock.hpp)
   decltype(auto) jacobian(const State& x, double t) const
     requires HasJacobian<S>
   {

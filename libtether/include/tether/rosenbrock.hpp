@@ -18,10 +18,12 @@
 // stepper integrator.stepper = rodas): ErrorChecker's per-component measure on the error
 // estimate g_6 and the PI step adjuster with q = 4, driven as controlled_runge_kutta drives
 // it; 500 rejected trials in one step throw odeint::step_adjustment_error. f_t is a forward difference in t (one
-// RHS call; exactly zero for an autonomous system). J comes from the system's jacobian(x, t):
-// a sparse matrix is factorised by KLU (sparse_lu.hpp), its symbolic analysis done once and
-// reused while the pattern stays the same (the full model's is fixed); a dense one by
-// partial-pivoting LU.
+// RHS call; exactly zero for an autonomous system). W is factorised in the system's own
+// structure where it has one (HasShiftedSolver: the full model's block elimination, O(n));
+// otherwise J comes from the system's jacobian(x, t), and a sparse matrix is factorised by KLU
+// (sparse_lu.hpp), its symbolic analysis done once and reused while the pattern stays the same,
+// a dense one by partial-pivoting LU. Where the structured solver declines (linearise or
+// factorise returns false) the step uses jacobian(x, t) instead.
 //
 // The method needs J exact (it is not a W-method): the order conditions assume it. Where the RHS
 // is not smooth (a tether segment going slack: a kink, or a jump when it snaps taut while
@@ -123,6 +125,17 @@ class RosenbrockSolver<Eigen::SparseMatrix<double>> {
   SparseLu lu_;
 };
 
+// The system's own solver of W, or nothing.
+struct NoShiftedSolver {};
+template <class S>
+struct ShiftedSolverOf {
+  using type = NoShiftedSolver;
+};
+template <HasShiftedSolver S>
+struct ShiftedSolverOf<S> {
+  using type = typename S::ShiftedSolver;
+};
+
 }  // namespace detail
 
 // A system whose jacobian(x, t) is a dense Matrix or a SparseMatrix<double>.
@@ -156,7 +169,7 @@ class Rodas {
 
   // One accepted step; returns (t_old, t_new). Throws odeint::step_adjustment_error after 500
   // rejected trials and std::domain_error when W is singular. `system` is S or a wrapper that
-  // forwards S's call and jacobian (DenseIntegrator's call counter).
+  // forwards S's call and jacobian and gives S as model() (DenseIntegrator's call counter).
   template <class F>
   std::pair<double, double> do_step(const F& system) {
     odeint::failed_step_checker fail_checker;  // throws after 500 failed trials
@@ -230,39 +243,71 @@ class Rodas {
       const double dt = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(t_));
       system(x_, f_t_, t_ + dt);
       f_t_ = (f_t_ - f_) / dt;
-      jacobian_ = system.jacobian(x_, t_);
-      ++jacobians_;
+      linearise(system);
       have_jacobian_ = true;
     }
-    solver_.factorise(jacobian_, 1.0 / (gamma * h));
+    factorise(system, 1.0 / (gamma * h));
     ++factorisations_;
     const double inv_h = 1.0 / h;
     g1 = f_ + (d[0] * h) * f_t_;
-    solver_.solve(g1);
+    solve(g1);
     stage_ = x_ + a21 * g1;
     system(stage_, work_, t_ + c[0] * h);
     g2 = work_ + (d[1] * h) * f_t_ + (c21 * inv_h) * g1;
-    solver_.solve(g2);
+    solve(g2);
     stage_ = x_ + a31 * g1 + a32 * g2;
     system(stage_, work_, t_ + c[1] * h);
     g3 = work_ + (d[2] * h) * f_t_ + inv_h * (c31 * g1 + c32 * g2);
-    solver_.solve(g3);
+    solve(g3);
     stage_ = x_ + a41 * g1 + a42 * g2 + a43 * g3;
     system(stage_, work_, t_ + c[2] * h);
     g4 = work_ + (d[3] * h) * f_t_ + inv_h * (c41 * g1 + c42 * g2 + c43 * g3);
-    solver_.solve(g4);
+    solve(g4);
     stage_ = x_ + a51 * g1 + a52 * g2 + a53 * g3 + a54 * g4;
     system(stage_, work_, t_ + h);
     g5 = work_ + inv_h * (c51 * g1 + c52 * g2 + c53 * g3 + c54 * g4);
-    solver_.solve(g5);
+    solve(g5);
     stage_ += g5;
     system(stage_, work_, t_ + h);
     g6 = work_ + inv_h * (c61 * g1 + c62 * g2 + c63 * g3 + c64 * g4 + c65 * g5);
-    solver_.solve(g6);
+    solve(g6);
     x_new_ = stage_ + g6;
     const double error = checker_.error(algebra_, x_, f_, g6, h);
     if (error <= 1.0) have_jacobian_ = false;  // the next step starts from a new point
     return std::isfinite(error) && x_new_.allFinite() ? error : std::numeric_limits<double>::infinity();
+  }
+
+  // J at the step's start (t_, x_): in S's structure where S has a solver and it applies.
+  template <class F>
+  void linearise(const F& system) {
+    ++jacobians_;
+    if constexpr (HasShiftedSolver<S>) {
+      if constexpr (std::same_as<F, S>)
+        structured_ = shifted_.linearise(system, x_, t_);
+      else
+        structured_ = shifted_.linearise(system.model(), x_, t_);
+      if (structured_) return;
+    }
+    jacobian_ = system.jacobian(x_, t_);
+  }
+  // W = I/(γh) − J, diagonal = 1/(γh). A structured factorisation that declines (a nearly
+  // singular pivot) hands the rest of the step to jacobian(x, t) and the general solver.
+  template <class F>
+  void factorise(const F& system, double diagonal) {
+    if constexpr (HasShiftedSolver<S>) {
+      if (structured_ && shifted_.factorise(diagonal)) return;
+      if (structured_) {
+        structured_ = false;
+        jacobian_ = system.jacobian(x_, t_);
+        ++jacobians_;
+      }
+    }
+    solver_.factorise(jacobian_, diagonal);
+  }
+  void solve(State& b) {
+    if constexpr (HasShiftedSolver<S>)
+      if (structured_) return shifted_.solve(b);
+    solver_.solve(b);
   }
 
   void accept(double h) {
@@ -281,7 +326,8 @@ class Rodas {
   odeint::vector_space_algebra algebra_;
   detail::RosenbrockSolver<Jacobian> solver_;
   Jacobian jacobian_;
-  bool have_jacobian_ = false;
+  [[no_unique_address]] typename detail::ShiftedSolverOf<S>::type shifted_;
+  bool have_jacobian_ = false, structured_ = false;
   long jacobians_ = 0, factorisations_ = 0, rejected_ = 0;
   State x_, x_old_, x_new_, stage_, f_, f_t_, work_, k3_, k4_;
   std::array<State, 6> g_;

@@ -89,6 +89,29 @@ concept HasJacobian = System<S> && requires(const S& s, const State& x, double t
   { s.jacobian(x, t) } -> std::convertible_to<Matrix>;
 };
 
+// A system may solve (a I − J(x)) y = b itself, in its Jacobian's own structure, for the
+// Rosenbrock method's W = I/(γh) − J (rosenbrock.hpp): S::ShiftedSolver linearises once per
+// step, factorises once per trial shift a, and solves in place. linearise returns false where
+// the structure does not apply (then the method factorises jacobian(x, t) itself), and so does
+// factorise where it would not be accurate (a nearly singular pivot).
+template <class S>
+concept HasShiftedSolver = HasJacobian<S> && requires(typename S::ShiftedSolver solver, const S& s, const State& x,
+                                                      double t, double a, State& b) {
+  { solver.linearise(s, x, t) } -> std::same_as<bool>;
+  { solver.factorise(a) } -> std::same_as<bool>;
+  solver.solve(b);
+};
+
+// The solver of a wrapper that points to its model M as `model` (the sweeps' Interruptible):
+// M's own, linearised on *wrapper.model. Empty where M has none, and then the wrapper has none
+// either (HasShiftedSolver is false for it).
+template <class Wrapper, class M>
+struct ForwardedShiftedSolver {};
+template <class Wrapper, HasShiftedSolver M>
+struct ForwardedShiftedSolver<Wrapper, M> : M::ShiftedSolver {
+  bool linearise(const Wrapper& w, const State& x, double t) { return M::ShiftedSolver::linearise(*w.model, x, t); }
+};
+
 // A large sparse system may also give J·V for a block of k directions without forming J
 // (the full tether model: O(n k) instead of O(n² k)); the tangent dynamics then use it.
 template <class S>

@@ -26,6 +26,7 @@
 // roots and divisions), lets each switched-on component add its forces, and assembles the
 // accelerations once.
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <array>
 #include <string>
@@ -127,6 +128,41 @@ class FullModel {
   void transposed_jacobian_product(const State& x, double t, const Eigen::Ref<const Matrix>& vt,
                                    Eigen::Ref<Matrix> jvt) const;
 
+  // (a I − J(x))⁻¹ in J's own structure (full_model_solver.cpp; HasShiftedSolver), for the
+  // RODAS stepper's W = I/(γh) − J, O(n) per factorisation. With J = [0 I; K C] the
+  // velocities are eliminated: (a² I − a C − K) y_p = b_v + (a − C) b_p, y_v = a y_p − b_p.
+  // That matrix is block tridiagonal (3 × 3 blocks along the tether) except for two dense block
+  // columns, M's and node 1's (the Encke layout: every relative acceleration subtracts M's,
+  // which depends on r_M and ρ_1). The tridiagonal part, nodes 2..n+1, is factorised by block
+  // elimination (each pivot block inverted, none exchanged: it is a² I plus the tether's
+  // stiffness and damping, which do not make it indefinite) and the two border columns by a
+  // 6 × 6 Schur complement with partial pivoting. With heating (the temperature rows)
+  // linearise returns false; factorise returns false when a pivot block's |det| falls below
+  // 1e-10 of the product of its rows' norms or the Schur complement's reciprocal condition
+  // below 1e-12.
+  class ShiftedSolver {
+   public:
+    bool linearise(const FullModel& model, const State& x, double t);
+    bool factorise(double a);
+    void solve(State& b) const;  // b ← (a I − J)⁻¹ b
+
+   private:
+    using Border = Eigen::Matrix<double, 3, 6>;
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    void damping_product(const double* u, double* out) const;  // the velocity rows of J (0; u)
+    forces::JacobianBlocks blocks_;
+    forces::BlockKinds kinds_;
+    Eigen::ArrayXd inverse_mass_;
+    int nodes_ = 0;
+    double a_ = 0.0;
+    std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_;  // P_k⁻¹, P_k⁻¹ U_k, L_k
+    std::vector<Border> border_solved_;                               // (T⁻¹ E)_k
+    Mat6 schur_;
+    Eigen::PartialPivLU<Mat6> schur_lu_;
+    forces::Mat3 upper_0_, upper_1_;  // S(0, 1) and S(1, 2)
+    mutable State work_;
+  };
+
   // The switching functions at x, for event-aware code (HasSwitches): every segment's slack
   // (η − 1) and clamp (P/EA, a switch only where η > 1), and with solar pressure or heating the
   // shadow's edge at every segment centre, and with solar pressure at M and S (forces::Switch). Each changes sign where its force's branch
@@ -227,6 +263,6 @@ class FullModel {
 
 static_assert(System<FullModel> && HasSectionStepLimit<FullModel> && HasStateCheck<FullModel> &&
               HasJacobian<FullModel> && HasJacobianProduct<FullModel> && HasTransposedJacobianProduct<FullModel> &&
-              HasSwitches<FullModel>);
+              HasSwitches<FullModel> && HasShiftedSolver<FullModel>);
 
 }  // namespace tether
