@@ -70,7 +70,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   upper_1_ = upper(1);
   pivot_inverse_.resize(N);
   upper_solved_.resize(N);
-  lower_.resize(N);
+  lower_solved_.resize(N);
   border_solved_.resize(N);
 
   // The tridiagonal part, nodes 2..N−1: P_k = diag_k − L_k Q_{k−1}, Q_k = P_k⁻¹ U_k, and the
@@ -80,12 +80,14 @@ bool FullModel::ShiftedSolver::factorise(double a) {
     Border e;
     e.leftCols<3>() = border_0(k);
     e.rightCols<3>() = (k == 2 ? lower(2) : Mat3::Zero().eval()) - upper_0_;
+    Mat3 lower_k = Mat3::Zero();
     if (k > 2) {
-      lower_[k] = lower(k);
-      pivot.noalias() -= lower_[k] * upper_solved_[k - 1];
-      e.noalias() -= lower_[k] * border_solved_[k - 1];
+      lower_k = lower(k);
+      pivot.noalias() -= lower_k * upper_solved_[k - 1];
+      e.noalias() -= lower_k * border_solved_[k - 1];
     }
     if (!invert(pivot, pivot_inverse_[k])) return false;
+    lower_solved_[k].noalias() = pivot_inverse_[k] * lower_k;
     if (k + 1 < N) upper_solved_[k].noalias() = pivot_inverse_[k] * upper(k);
     border_solved_[k].noalias() = pivot_inverse_[k] * e;
   }
@@ -133,10 +135,12 @@ void FullModel::ShiftedSolver::solve(State& b) const {
   damping_product(bp, y);
   for (int c = 0; c < 3 * N; ++c) y[c] = bv[c] + a * bp[c] - y[c];  // S' y_p = b_v + (a − C') b_p
   using V = Eigen::Map<Vec3>;
-  for (int k = 2; k < N; ++k) {  // w = T⁻¹ y over nodes 2..N−1, in place
-    Vec3 r = V(y + 3 * k);
-    if (k > 2) r.noalias() -= lower_[k] * V(y + 3 * (k - 1));
-    V(y + 3 * k).noalias() = pivot_inverse_[k] * r;
+  // w = T⁻¹ y over nodes 2..N−1, in place. Forward as w_k = P_k⁻¹ y_k − (P_k⁻¹ L_k) w_{k−1}: one
+  // 3 × 3 product per node on the chain from node to node, whose latency sets the time.
+  for (int k = 2; k < N; ++k) {
+    Vec3 r = pivot_inverse_[k] * V(y + 3 * k);
+    if (k > 2) r.noalias() -= lower_solved_[k] * V(y + 3 * (k - 1));
+    V(y + 3 * k) = r;
   }
   for (int k = N - 2; k >= 2; --k) V(y + 3 * k) -= upper_solved_[k] * V(y + 3 * (k + 1));
   Eigen::Matrix<double, 6, 1> border = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(y);

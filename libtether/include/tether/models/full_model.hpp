@@ -155,7 +155,7 @@ class FullModel {
     Eigen::ArrayXd inverse_mass_;
     int nodes_ = 0;
     double a_ = 0.0;
-    std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_;  // P_k⁻¹, P_k⁻¹ U_k, L_k
+    std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_solved_;  // P_k⁻¹, P_k⁻¹ U_k, P_k⁻¹ L_k
     std::vector<Border> border_solved_;                               // (T⁻¹ E)_k
     Mat6 schur_;
     Eigen::PartialPivLU<Mat6> schur_lu_;
