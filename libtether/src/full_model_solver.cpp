@@ -24,7 +24,7 @@ using forces::Mat3;
 
 bool FullModel::ShiftedSolver::linearise(const FullModel& model, const State& x, double) {
   if (model.env_.heating) return false;  // the temperature rows are not in this structure
-  model.linearise(x, blocks_);
+  model.linearise(x, linear_);
   kinds_ = model.blocks_;
   inverse_mass_ = model.inverse_mass_;
   nodes_ = model.node_count();
@@ -48,23 +48,23 @@ bool invert(const Mat3& p, Mat3& inverse) {
 bool FullModel::ShiftedSolver::factorise(double a) {
   const int N = nodes_;
   a_ = a;
-  const forces::JacobianBlocks& b = blocks_;
-  const auto own_velocity = [&](int i) { return kinds_.own_velocity ? b.own_velocity[i] : Mat3::Zero().eval(); };
+  const forces::JacobianBlocks& j = linear_;
+  const auto own_velocity = [&](int i) { return kinds_.own_velocity ? j.own_velocity[i] : Mat3::Zero().eval(); };
   const auto segment = [&](int s, double half) {  // K_s + a C_s ± ½ L_s
-    Mat3 m = b.stiffness[s] + a * b.damping[s];
-    if (kinds_.light) m += half * b.light[s];
+    Mat3 m = j.stiffness[s] + a * j.damping[s];
+    if (kinds_.light) m += half * j.light[s];
     return m;
   };
   const auto upper = [&](int i) -> Mat3 { return -inverse_mass_[i] * segment(i, 0.5); };
   const auto lower = [&](int i) -> Mat3 { return -inverse_mass_[i] * segment(i - 1, -0.5); };
   const auto diagonal = [&](int i) -> Mat3 {
-    Mat3 m = a * a * Mat3::Identity() - a * own_velocity(i) - b.own_position[i];
+    Mat3 m = a * a * Mat3::Identity() - a * own_velocity(i) - j.own_position[i];
     if (i + 1 < N) m -= upper(i);
     if (i >= 1) m -= lower(i);
     return m;
   };
   const auto border_0 = [&](int i) -> Mat3 {  // S'(i, 0), i ≥ 1
-    return -a * (own_velocity(i) - own_velocity(0)) - (b.own_position[i] - b.own_position[0]);
+    return -a * (own_velocity(i) - own_velocity(0)) - (j.own_position[i] - j.own_position[0]);
   };
   upper_0_ = upper(0);
   upper_1_ = upper(1);
@@ -94,12 +94,13 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   for (int k = N - 2; k >= 2; --k) border_solved_[k].noalias() -= upper_solved_[k] * border_solved_[k + 1];
 
   // The 6 × 6 Schur complement of the border, rows 0 and 1 (row 1 meets the tridiagonal part at node 2).
-  schur_.topLeftCorner<3, 3>() = a * a * Mat3::Identity() - a * own_velocity(0) - b.own_position[0];
-  schur_.topRightCorner<3, 3>() = upper_0_;
-  schur_.bottomLeftCorner<3, 3>() = border_0(1);
-  schur_.bottomRightCorner<3, 3>() = diagonal(1) - upper_0_;
-  schur_.bottomRows<3>().noalias() -= upper_1_ * border_solved_[2];
-  schur_lu_.compute(schur_);
+  Mat6 schur;
+  schur.topLeftCorner<3, 3>() = a * a * Mat3::Identity() - a * own_velocity(0) - j.own_position[0];
+  schur.topRightCorner<3, 3>() = upper_0_;
+  schur.bottomLeftCorner<3, 3>() = border_0(1);
+  schur.bottomRightCorner<3, 3>() = diagonal(1) - upper_0_;
+  schur.bottomRows<3>().noalias() -= upper_1_ * border_solved_[2];
+  schur_lu_.compute(schur);
   return schur_lu_.rcond() >= 1e-12;
 }
 
@@ -111,13 +112,13 @@ void FullModel::ShiftedSolver::damping_product(const double* u, double* out) con
   const V u0(u);
   for (int i = 0; i < N; ++i) {
     if (kinds_.own_velocity)
-      W(out + 3 * i) = blocks_.own_velocity[i] * (i ? Vec3(u0 + V(u + 3 * i)) : Vec3(u0));
+      W(out + 3 * i) = linear_.own_velocity[i] * (i ? Vec3(u0 + V(u + 3 * i)) : Vec3(u0));
     else
       W(out + 3 * i).setZero();
   }
   for (int s = 0; s + 1 < N; ++s) {
     const Vec3 rate = s ? Vec3(V(u + 3 * (s + 1)) - V(u + 3 * s)) : Vec3(V(u + 3));
-    const Vec3 df = blocks_.damping[s] * rate;
+    const Vec3 df = linear_.damping[s] * rate;
     W(out + 3 * s) += inverse_mass_[s] * df;
     W(out + 3 * (s + 1)) -= inverse_mass_[s + 1] * df;
   }

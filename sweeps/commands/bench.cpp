@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <stdexcept>
 #include <vector>
 
 #include "commands.hpp"
@@ -175,15 +176,18 @@ int bench(int argc, const char* const* argv) {
   detail::RosenbrockSolver<FullModel::SparseMatrix> solver;
   State rhs = State::Ones(x_fig4.size());
   const double ns_jacobian = best_ns_per_call([&] { jacobian = ideal_model.jacobian(x_fig4, 0.0); }, 200);
-  const double ns_factorise = best_ns_per_call([&] { solver.factorise(jacobian, 1.0 / (0.25 * 4.0)); }, 200);
+  const double shift = 1.0 / (0.25 * 4.0);  // 1/(γh), RODAS's γ = 0.25 and a 4 s step
+  const double ns_factorise = best_ns_per_call([&] { solver.factorise(jacobian, shift); }, 200);
   const double ns_solve = best_ns_per_call([&] {
     rhs.setOnes();  // a fresh right-hand side each time, so that repeated solves cannot underflow
     solver.solve(rhs);
   }, 2000);
   // The same in the model's own structure (FullModel::ShiftedSolver), the path RODAS takes.
   FullModel::ShiftedSolver structured;
+  if (!structured.linearise(ideal_model, x_fig4, 0.0) || !structured.factorise(shift))
+    throw std::logic_error("tether bench: the ideal model's structured solver declined");
   const double ns_linearise = best_ns_per_call([&] { structured.linearise(ideal_model, x_fig4, 0.0); }, 200);
-  const double ns_structured_factorise = best_ns_per_call([&] { structured.factorise(1.0 / (0.25 * 4.0)); }, 200);
+  const double ns_structured_factorise = best_ns_per_call([&] { structured.factorise(shift); }, 200);
   const double ns_structured_solve = best_ns_per_call([&] {
     rhs.setOnes();
     structured.solve(rhs);

@@ -9,6 +9,7 @@
 // solar pressure is 1e-10 of the tension's stiffness, and M's coupling to the tether, ∝ 1/m_M,
 // is below the differences' rounding error).
 #include <catch2/catch.hpp>
+#include <array>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
@@ -333,20 +334,22 @@ TEST_CASE("full model: J·V without forming J equals the sparse J times V, in bo
 
 TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-off, at every switch set but heating",
           "[full][jacobian][rosenbrock]") {
-  // The shifts a = 1/(γh) cover RODAS's steps from 4 ms (a = 1e3, a snap) to 4000 s (a = 1e-3,
-  // beyond the section's quarter turn). b has M's components 1e4 times the tether's, as a stage
-  // of the orbit has.
+  // The states of the test above (with the Sun along x, so that their shadow labels do not
+  // apply), for n = 1, 5 and 20 beads. The shifts a = 1/(γh) cover RODAS's steps from 4 ms
+  // (a = 1e3, a snap) to 4000 s (a = 1e-3, beyond the section's quarter turn). b has M's
+  // components 1e4 times the tether's, as a stage of the orbit has.
   // Oracles: the residual against the dense a I − J (J the exact sparse Jacobian tested above),
   // whatever the conditioning, and Eigen's dense partial-pivoting LU where a I − J is well
   // conditioned (a ≥ 1: κ∞ ≤ 110 measured).
   // Bounds: a stable elimination leaves a normwise backward error of a few n·eps (n = 132:
   // 3e-14). y_v = a y_p − b_p cancels as a² outgrows the stiffness, which costs up to a²/‖K‖
   // ulps: measured 1.6e-13 backward and 3.6e-13 against the dense solve at a = 1e3, against
-  // ≤ 9e-14 and ≤ 1e-14 at a ≤ 30. Hence 1e-12 for both.
+  // ≤ 9e-14 and ≤ 1e-14 at a ≤ 30. Hence 1e-12 for both. M's own six components are compared
+  // on their own scale too (the Schur complement's rows 0-2), to 1e-12.
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
   for (unsigned switches = 0; switches < 16; ++switches) {
-    const int beads = switches % 2 ? 5 : 20;
+    const int beads = std::array{20, 5, 1}[switches % 3];
     const FullModel m = strong_model(beads, 0.05, switches, Vec3::UnitX());
     const States s = states_for(beads, 0.05, switches, 5u + switches);
     const Eigen::Index n = m.dimension(), v0 = m.velocity_index(0);
@@ -370,11 +373,16 @@ TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-of
                                 (w.lpNorm<Eigen::Infinity>() * y.lpNorm<Eigen::Infinity>() + b.lpNorm<Eigen::Infinity>());
         CHECK(backward < 1e-12);
         if (a < 1.0) continue;
-        // The tether's components (all but M's six) on their own scale: M's 1e4 is not mixed in.
+        // The tether's components (all but M's six) on their own scale, M's 1e4 not mixed in,
+        // and M's on theirs.
         const State dense = w.partialPivLu().solve(b);
-        State difference = y - dense, own = dense;
-        for (const Eigen::Index c : m.mother_components()) difference[c] = own[c] = 0.0;
+        State difference = y - dense, own = dense, mother_difference = State::Zero(n), mother = State::Zero(n);
+        for (const Eigen::Index c : m.mother_components()) {
+          mother_difference[c] = difference[c], mother[c] = own[c];
+          difference[c] = own[c] = 0.0;
+        }
         CHECK(difference.lpNorm<Eigen::Infinity>() < 1e-12 * own.lpNorm<Eigen::Infinity>());
+        CHECK(mother_difference.lpNorm<Eigen::Infinity>() < 1e-12 * mother.lpNorm<Eigen::Infinity>());
       }
     }
   }

@@ -156,6 +156,16 @@ struct GeneralSolverOnly {
   FullModel::SparseMatrix jacobian(const State& x, double t) const { return model.jacobian(x, t); }
 };
 
+// The same with a solver of W that linearises but always declines to factorise: every step
+// falls back to KLU, as a nearly singular pivot makes it.
+struct DecliningSolver : GeneralSolverOnly {
+  struct ShiftedSolver {
+    bool linearise(const DecliningSolver&, const State&, double) { return true; }
+    bool factorise(double) { return false; }
+    void solve(State&) const { FAIL("a declined factorisation was used"); }
+  };
+};
+
 TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the same solution", "[integrator][rosenbrock]") {
   // n = 5: two orbits of the pitch libration, and 200 s with S thrown at M at 2 m/s (slack
   // episodes, as above). The solvers differ by rounding (full_model_jacobian's test), so:
@@ -164,12 +174,17 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
   // - adaptive at 1e-8 the controller's choices differ continuously, so the runs differ by
   //   their own global errors: each within 10× the other's error against a 1e-12 Dormand-Prince
   //   run, or 1e-12 of the scale (measured: 4.9e-8 against 5.1e-8 m; 9.0e-6 against 5.8e-5 m).
+  //   This only catches gross errors (error control would carry a slightly wrong J): the
+  //   fixed-step comparison is the oracle.
+  // A solver that declines hands each step to KLU: the same bits as KLU's own run, and one
+  // linearisation counted per step.
   Case c;
   set_case_value(c, "model.type", "full");
   set_case_value(c, "model.nodes", "5");
   const FullModel model = FullModel::from_case(c);
   const GeneralSolverOnly general{model};
-  static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly>);
+  const DecliningSolver declining{{model}};
+  static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly> && HasShiftedSolver<DecliningSolver>);
   for (const double throw_speed : {0.0, 2.0}) {
     State x0 = model.initial_state(0.1, 0.0);
     const int sub = model.node_count() - 1;
@@ -182,14 +197,22 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
     s.rtol = s.atol = 1e-8;
     auto structured = DenseRodas<FullModel>::make(s);
     auto klu = DenseRodas<GeneralSolverOnly>::make(s);
+    auto fallback = DenseRodas<DecliningSolver>::make(s);
     structured.initialize(x0, 0.0, 1e-2);
     klu.initialize(x0, 0.0, 1e-2);
+    fallback.initialize(x0, 0.0, 1e-2);
     const double h = throw_speed > 0.0 ? 0.05 : 5.0;
-    for (int k = 0; k < static_cast<int>(t_end / h); ++k) {
+    const int steps = static_cast<int>(t_end / h);
+    for (int k = 0; k < steps; ++k) {
       structured.step_exactly(model, h);
       klu.step_exactly(general, h);
+      fallback.step_exactly(declining, h);
     }
     CHECK((structured.current_state() - klu.current_state())(relative).lpNorm<Eigen::Infinity>() < 1e-10 * scale);
+    CHECK(structured.current_state() != klu.current_state());  // the structured path did run
+    CHECK(fallback.current_state() == klu.current_state());
+    CHECK(fallback.jacobian_evaluations() == steps);
+    CHECK(fallback.factorisations() == steps);
 
     IntegratorSettings tight;
     tight.rtol = tight.atol = 1e-12;

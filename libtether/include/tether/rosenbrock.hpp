@@ -291,7 +291,8 @@ class Rodas {
     jacobian_ = system.jacobian(x_, t_);
   }
   // W = I/(γh) − J, diagonal = 1/(γh). A structured factorisation that declines (a nearly
-  // singular pivot) hands the rest of the step to jacobian(x, t) and the general solver.
+  // singular pivot) hands the rest of the step to jacobian(x, t) and the general solver; the
+  // step's linearisation is counted once (work_counters.hpp).
   template <class F>
   void factorise(const F& system, double diagonal) {
     if constexpr (HasShiftedSolver<S>) {
@@ -299,7 +300,6 @@ class Rodas {
       if (structured_) {
         structured_ = false;
         jacobian_ = system.jacobian(x_, t_);
-        ++jacobians_;
       }
     }
     solver_.factorise(jacobian_, diagonal);

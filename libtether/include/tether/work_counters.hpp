@@ -8,9 +8,11 @@
 //   accepted_steps        steps that passed the error test
 //   rejected_steps        trial steps that failed it (a trial cut to integrator.max_step
 //                         before any stage is computed is not counted: it cost nothing)
-//   jacobian_evaluations  system.jacobian(x, t) calls (RODAS: one per accepted step, kept
-//                         across its rejections); 0 for the explicit methods
-//   factorisations        LU factorisations of I/(γh) − J (RODAS: one per trial step); 0 for
+//   jacobian_evaluations  linearisations at a step's start, system.jacobian(x, t) or the
+//                         system's own (HasShiftedSolver) (RODAS: one per accepted step, kept
+//                         across its rejections; a fallback from the one to the other within
+//                         the step is not counted again); 0 for the explicit methods
+//   factorisations        factorisations of I/(γh) − J (RODAS: one per trial step); 0 for
 //                         the explicit methods
 //
 // The counts are exact and integral; they are kept in 64 bits (a long sweep passes 2^31

@@ -134,12 +134,14 @@ class FullModel {
   // That matrix is block tridiagonal (3 × 3 blocks along the tether) except for two dense block
   // columns, M's and node 1's (the Encke layout: every relative acceleration subtracts M's,
   // which depends on r_M and ρ_1). The tridiagonal part, nodes 2..n+1, is factorised by block
-  // elimination (each pivot block inverted, none exchanged: it is a² I plus the tether's
-  // stiffness and damping, which do not make it indefinite) and the two border columns by a
-  // 6 × 6 Schur complement with partial pivoting. With heating (the temperature rows)
-  // linearise returns false; factorise returns false when a pivot block's |det| falls below
-  // 1e-10 of the product of its rows' norms or the Schur complement's reciprocal condition
-  // below 1e-12.
+  // elimination, each pivot block inverted and none exchanged, and the two border columns by a
+  // 6 × 6 Schur complement with partial pivoting. A pivot block is a² I plus the tether's
+  // stiffness and damping, less the gravity gradient (−2μ/r³ radially): it can only become
+  // indefinite for a² below that, steps beyond about 2400 s, or where the elimination meets a
+  // near-zero pivot; factorise then returns false (a pivot block's |det| below 1e-10 of the
+  // product of its rows' norms, or the Schur complement's reciprocal condition below 1e-12)
+  // and RODAS factorises the sparse J with KLU instead. With heating (the temperature rows)
+  // linearise returns false.
   class ShiftedSolver {
    public:
     bool linearise(const FullModel& model, const State& x, double t);
@@ -150,14 +152,13 @@ class FullModel {
     using Border = Eigen::Matrix<double, 3, 6>;
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     void damping_product(const double* u, double* out) const;  // the velocity rows of J (0; u)
-    forces::JacobianBlocks blocks_;
-    forces::BlockKinds kinds_;
+    forces::JacobianBlocks linear_;  // J's blocks at the step's start (absolute coordinates)
+    forces::BlockKinds kinds_;       // which optional blocks the model fills
     Eigen::ArrayXd inverse_mass_;
     int nodes_ = 0;
     double a_ = 0.0;
     std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_solved_;  // P_k⁻¹, P_k⁻¹ U_k, P_k⁻¹ L_k
     std::vector<Border> border_solved_;                               // (T⁻¹ E)_k
-    Mat6 schur_;
     Eigen::PartialPivLU<Mat6> schur_lu_;
     forces::Mat3 upper_0_, upper_1_;  // S(0, 1) and S(1, 2)
     mutable State work_;
