@@ -202,7 +202,8 @@ void FullModel::measure(const State& x, forces::Geometry& g) const {
   g.dv = vel.rightCols(S) - vel.leftCols(S);
   g.dv.col(0) = vel.col(1);
   g.r2 = g.r.colwise().squaredNorm().transpose();
-  g.ell = g.d.colwise().squaredNorm().transpose().array().sqrt();
+  g.ell = g.d.colwise().squaredNorm().transpose();
+  g.ell = g.ell.sqrt();  // apart from the norms' pass: Eigen vectorises it only as an array of its own
   g.d_dot_dv = g.d.cwiseProduct(g.dv).colwise().sum().transpose();
   g.inv_r = g.r2.sqrt().inverse();
   if (env_.heating) {

@@ -167,7 +167,8 @@ void Drag::add_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) c
     Eigen::Map<Vec3> vi(s.wind.data() + 3 * i);
     vi = environment::co_rotating_wind_velocity(Eigen::Map<const Vec3>(r + 3 * i), vi, omega_e, k);
   }
-  s.speed = s.wind.colwise().squaredNorm().transpose().array().sqrt();
+  s.speed = s.wind.colwise().squaredNorm().transpose();
+  s.speed = s.speed.sqrt();  // apart from the norms' pass, as FullModel::measure's lengths
   const environment::DensityProfile density = density_;
   for (int i = 0; i < N; ++i) s.drag[i] = density(g.r2[i] * g.inv_r[i] - re);  // ρ_a first, in its own loop
   for (int i = 0; i < N; ++i) s.drag[i] = environment::drag_factor(s.speed[i], s.drag[i], coefficient_[i], area_[i]);
