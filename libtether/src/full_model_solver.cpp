@@ -66,7 +66,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   const auto border_0 = [&](int i) -> Mat3 {  // S'(i, 0), i ≥ 1
     return -a * (own_velocity(i) - own_velocity(0)) - (j.own_position[i] - j.own_position[0]);
   };
-  upper_0_ = upper(0);
+  const Mat3 upper_0 = upper(0);  // S(0, 1), the border column of node 1 in every row
   upper_1_ = upper(1);
   pivot_inverse_.resize(N);
   upper_solved_.resize(N);
@@ -79,7 +79,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
     Mat3 pivot = diagonal(k);
     Border e;
     e.leftCols<3>() = border_0(k);
-    e.rightCols<3>() = (k == 2 ? lower(2) : Mat3::Zero().eval()) - upper_0_;
+    e.rightCols<3>() = (k == 2 ? lower(2) : Mat3::Zero().eval()) - upper_0;
     Mat3 lower_k = Mat3::Zero();
     if (k > 2) {
       lower_k = lower(k);
@@ -96,9 +96,9 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   // The 6 × 6 Schur complement of the border, rows 0 and 1 (row 1 meets the tridiagonal part at node 2).
   Mat6 schur;
   schur.topLeftCorner<3, 3>() = a * a * Mat3::Identity() - a * own_velocity(0) - j.own_position[0];
-  schur.topRightCorner<3, 3>() = upper_0_;
+  schur.topRightCorner<3, 3>() = upper_0;
   schur.bottomLeftCorner<3, 3>() = border_0(1);
-  schur.bottomRightCorner<3, 3>() = diagonal(1) - upper_0_;
+  schur.bottomRightCorner<3, 3>() = diagonal(1) - upper_0;
   schur.bottomRows<3>().noalias() -= upper_1_ * border_solved_[2];
   schur_lu_.compute(schur);
   return schur_lu_.rcond() >= 1e-12;

@@ -160,7 +160,7 @@ class FullModel {
     std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_solved_;  // P_k⁻¹, P_k⁻¹ U_k, P_k⁻¹ L_k
     std::vector<Border> border_solved_;                               // (T⁻¹ E)_k
     Eigen::PartialPivLU<Mat6> schur_lu_;
-    forces::Mat3 upper_0_, upper_1_;  // S(0, 1) and S(1, 2)
+    forces::Mat3 upper_1_;  // S(1, 2): row 1 of the border meets node 2
     mutable State work_;
   };
 
