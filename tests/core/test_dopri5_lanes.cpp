@@ -1,5 +1,5 @@
-// Dopri5Lanes: the order of its steps on a closed-form solution, and its steps against
-// DenseIntegrator's dopri5, which it mirrors.
+// Dopri5Lanes: the orders of its steps and of its dense output on a closed-form solution, and
+// its steps against DenseIntegrator's dopri5, which it mirrors.
 #include <catch2/catch.hpp>
 
 #include <array>
@@ -73,6 +73,34 @@ TEST_CASE("Dopri5Lanes: steps of fixed size converge with order 5", "[integrator
     CHECK_THAT(std::log2(error[i - 1] / error[i]), Catch::Matchers::WithinAbs(5.0, 0.3));
   }
   CHECK(lanes.counters(0).rejected_steps == 0);
+}
+
+TEST_CASE("Dopri5Lanes: its dense output has order 4", "[integrator][lanes][convergence]") {
+  // One step of h per lane (fixed as above) from the exact state; the interpolant at 0.37 h
+  // against the closed form: a continuous extension of order 4 has a local error O(h⁵), the
+  // step's own end point O(h⁶). Measured on its own (not only against DenseIntegrator, below),
+  // so that an error shared with Odeint's calc_state would still be seen.
+  const std::array<double, lane_count> h{0.4, 0.2, 0.1, 0.05};
+  std::array<IntegratorSettings, lane_count> settings;
+  for (int i = 0; i < lane_count; ++i) {
+    settings[i].rtol = settings[i].atol = 1e3;
+    settings[i].max_step = settings[i].initial_step = h[i];
+  }
+  Dopri5Lanes<LaneOscillator> lanes(LaneOscillator{lane_broadcast(1.0)}, settings);
+  for (int i = 0; i < lane_count; ++i) lanes.initialize(i, start(), 0.0);
+  lanes.attempt();
+  std::array<double, lane_count> error{};
+  State x;
+  for (int i = 0; i < lane_count; ++i) {
+    REQUIRE(lanes.accepted(i));
+    const double t = 0.37 * h[i];
+    lanes.state_at(i, t, x);
+    error[i] = std::hypot(x[0] - std::cos(t), x[1] + std::sin(t));
+  }
+  for (int i = 1; i < lane_count; ++i) {
+    INFO("h = " << h[i] << ": error " << error[i] << ", against " << error[i - 1] << " at h = " << h[i - 1]);
+    CHECK_THAT(std::log2(error[i - 1] / error[i]), Catch::Matchers::WithinAbs(5.0, 0.3));
+  }
 }
 
 TEST_CASE("Dopri5Lanes: a lane takes DenseIntegrator's dopri5 steps", "[integrator][lanes]") {
