@@ -5,6 +5,12 @@
 // damping and light blocks, G_i, D_i node i's own ∂A_i/∂X_i and ∂A_i/∂V_i):
 //   ∂A_s/∂d_s = (K_s + ½ L_s)/m_s,  ∂A_{s+1}/∂d_s = (−K_s + ½ L_s)/m_{s+1},
 //   ∂A_s/∂ḋ_s = C_s/m_s,            ∂A_{s+1}/∂ḋ_s = −C_s/m_{s+1}.
+// With heating, segment s's temperature T_s pulls as ∂f_s/∂T_s = t_s, and
+// Ṫ_s = … + h_s·δd_s + c_s·δr_c + θ_s δT_s (heat_stretch, heat_centre, heat_self; r_c the
+// segment's centre). The temperatures are eliminated first: δT_s = (b_T + h_s·δd_s + c_s·δr_c)/(a − θ_s),
+// which adds to each segment's coupling the rank-one t_s (h_s ± ½ c_s)ᵀ/(a − θ_s) (+ for the
+// upper block, − for the lower), and to each node's own block the row sums of those,
+// ±t_s c_sᵀ/(a − θ_s)/m_i: the structure below is unchanged.
 // S = a² I − a C − K is block tridiagonal:
 //   upper_i = S(i, i+1) = −(K_i + ½ L_i + a C_i)/m_i,
 //   lower_i = S(i, i−1) = −(K_{i−1} − ½ L_{i−1} + a C_{i−1})/m_i,
@@ -14,6 +20,7 @@
 //   S'(i, 0) = −a (D_i − D_0) − (G_i − G_0),   S'(i, 1) = S(i, 1) − upper_0,
 //   S'(i, j ≥ 2) = S(i, j)   for i ≥ 1.
 // The differences D_i − D_0 and G_i − G_0 are formed before a² I could round them away.
+#include <algorithm>
 #include <cmath>
 
 #include "tether/models/full_model.hpp"
@@ -23,7 +30,6 @@ namespace tether {
 using forces::Mat3;
 
 bool FullModel::ShiftedSolver::linearise(const FullModel& model, const State& x, double) {
-  if (model.env_.heating) return false;  // the temperature rows are not in this structure
   model.linearise(x, linear_);
   kinds_ = model.blocks_;
   inverse_mass_ = model.inverse_mass_;
@@ -49,22 +55,38 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   const int N = nodes_;
   a_ = a;
   const forces::JacobianBlocks& j = linear_;
+  const bool heated = kinds_.temperature;
+  if (heated) {
+    thermal_scale_.resize(N - 1);
+    for (int s = 0; s + 1 < N; ++s) {  // 1/(a − θ_s); θ_s < 0 (radiation), so a − θ_s > a
+      const double shifted = a - j.heat_self[s];
+      if (!(std::abs(shifted) >= 1e-10 * std::max(a, std::abs(j.heat_self[s])))) return false;
+      thermal_scale_[s] = 1.0 / shifted;
+    }
+  }
   const auto own_velocity = [&](int i) { return kinds_.own_velocity ? j.own_velocity[i] : Mat3::Zero().eval(); };
-  const auto segment = [&](int s, double half) {  // K_s + a C_s ± ½ L_s
+  const auto own_position = [&](int i) {  // G_i, and with heating its segments' row sums
+    Mat3 m = j.own_position[i];
+    if (heated && i + 1 < N) m += (inverse_mass_[i] * thermal_scale_[i]) * j.thermal[i] * j.heat_centre[i].transpose();
+    if (heated && i >= 1) m -= (inverse_mass_[i] * thermal_scale_[i - 1]) * j.thermal[i - 1] * j.heat_centre[i - 1].transpose();
+    return m;
+  };
+  const auto segment = [&](int s, double half) {  // K_s + a C_s ± ½ L_s, and t_s (h_s ± ½ c_s)ᵀ/(a − θ_s)
     Mat3 m = j.stiffness[s] + a * j.damping[s];
     if (kinds_.light) m += half * j.light[s];
+    if (heated) m += thermal_scale_[s] * j.thermal[s] * (j.heat_stretch[s] + half * j.heat_centre[s]).transpose();
     return m;
   };
   const auto upper = [&](int i) -> Mat3 { return -inverse_mass_[i] * segment(i, 0.5); };
   const auto lower = [&](int i) -> Mat3 { return -inverse_mass_[i] * segment(i - 1, -0.5); };
   const auto diagonal = [&](int i) -> Mat3 {
-    Mat3 m = a * a * Mat3::Identity() - a * own_velocity(i) - j.own_position[i];
+    Mat3 m = a * a * Mat3::Identity() - a * own_velocity(i) - own_position(i);
     if (i + 1 < N) m -= upper(i);
     if (i >= 1) m -= lower(i);
     return m;
   };
   const auto border_0 = [&](int i) -> Mat3 {  // S'(i, 0), i ≥ 1
-    return -a * (own_velocity(i) - own_velocity(0)) - (j.own_position[i] - j.own_position[0]);
+    return -a * (own_velocity(i) - own_velocity(0)) - (own_position(i) - own_position(0));
   };
   const Mat3 upper_0 = upper(0);  // S(0, 1), the border column of node 1 in every row
   upper_1_ = upper(1);
@@ -95,7 +117,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
 
   // The 6 × 6 Schur complement of the border, rows 0 and 1 (row 1 meets the tridiagonal part at node 2).
   Mat6 schur;
-  schur.topLeftCorner<3, 3>() = a * a * Mat3::Identity() - a * own_velocity(0) - j.own_position[0];
+  schur.topLeftCorner<3, 3>() = a * a * Mat3::Identity() - a * own_velocity(0) - own_position(0);
   schur.topRightCorner<3, 3>() = upper_0;
   schur.bottomLeftCorner<3, 3>() = border_0(1);
   schur.bottomRightCorner<3, 3>() = diagonal(1) - upper_0;
@@ -104,8 +126,9 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   return schur_lu_.rcond() >= 1e-12;
 }
 
-// out = C' u: δA_i from δV_i = u_0 + u_i (u_0 for M) and each segment's δḋ, then rows i ≥ 1 less M's.
-void FullModel::ShiftedSolver::damping_product(const double* u, double* out) const {
+// out = C' u − H' D⁻¹ u_T: δA_i from δV_i = u_0 + u_i (u_0 for M) and each segment's δḋ, and
+// with heating from δT_s = u_T,s/(a − θ_s), then rows i ≥ 1 less M's.
+void FullModel::ShiftedSolver::coupling_product(const double* u, const double* u_t, double* out) const {
   const int N = nodes_;
   using V = Eigen::Map<const Vec3>;
   using W = Eigen::Map<Vec3>;
@@ -118,7 +141,8 @@ void FullModel::ShiftedSolver::damping_product(const double* u, double* out) con
   }
   for (int s = 0; s + 1 < N; ++s) {
     const Vec3 rate = s ? Vec3(V(u + 3 * (s + 1)) - V(u + 3 * s)) : Vec3(V(u + 3));
-    const Vec3 df = linear_.damping[s] * rate;
+    Vec3 df = linear_.damping[s] * rate;
+    if (kinds_.temperature) df -= (thermal_scale_[s] * u_t[s]) * linear_.thermal[s];
     W(out + 3 * s) += inverse_mass_[s] * df;
     W(out + 3 * (s + 1)) -= inverse_mass_[s + 1] * df;
   }
@@ -131,10 +155,11 @@ void FullModel::ShiftedSolver::solve(State& b) const {
   const double a = a_;
   double* const bp = b.data();
   double* const bv = b.data() + 3 * N;
+  double* const bt = b.data() + 6 * N;  // the temperatures (heating only)
   work_.resize(3 * N);
   double* const y = work_.data();
-  damping_product(bp, y);
-  for (int c = 0; c < 3 * N; ++c) y[c] = bv[c] + a * bp[c] - y[c];  // S' y_p = b_v + (a − C') b_p
+  coupling_product(bp, bt, y);
+  for (int c = 0; c < 3 * N; ++c) y[c] = bv[c] + a * bp[c] - y[c];  // S' y_p = b_v + (a − C') b_p + H' D⁻¹ b_T
   using V = Eigen::Map<Vec3>;
   // w = T⁻¹ y over nodes 2..N−1, in place. Forward as w_k = P_k⁻¹ y_k − (P_k⁻¹ L_k) w_{k−1}: one
   // 3 × 3 product per node on the chain from node to node, whose latency sets the time.
@@ -150,6 +175,13 @@ void FullModel::ShiftedSolver::solve(State& b) const {
   Eigen::Map<Eigen::Matrix<double, 6, 1>> y_border(y);
   y_border = z_border;
   for (int k = 2; k < N; ++k) V(y + 3 * k).noalias() -= border_solved_[k] * z_border;
+  if (kinds_.temperature) {  // y_T = D⁻¹ (b_T + Θ' y_p), δd and δr_c from the relative coordinates
+    for (int s = 0; s + 1 < N; ++s) {
+      Vec3 stretch = V(y + 3 * (s + 1)), centre = V(y) + 0.5 * V(y + 3 * (s + 1));
+      if (s) stretch -= V(y + 3 * s), centre += 0.5 * V(y + 3 * s);
+      bt[s] = thermal_scale_[s] * (bt[s] + linear_.heat_stretch[s].dot(stretch) + linear_.heat_centre[s].dot(centre));
+    }
+  }
   for (int c = 0; c < 3 * N; ++c) {  // y_v = a y_p − b_p, then y_p
     bv[c] = a * y[c] - bp[c];
     bp[c] = y[c];

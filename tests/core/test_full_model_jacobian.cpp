@@ -332,7 +332,7 @@ TEST_CASE("full model: J·V without forming J equals the sparse J times V, in bo
   }
 }
 
-TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-off, at every switch set but heating",
+TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-off, at all 16 switch sets",
           "[full][jacobian][rosenbrock]") {
   // The states of the test above (with the Sun along x, so that their shadow labels do not
   // apply), for n = 1, 5 and 20 beads. The shifts a = 1/(γh) cover RODAS's steps from 4 ms
@@ -355,9 +355,7 @@ TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-of
     const Eigen::Index n = m.dimension(), v0 = m.velocity_index(0);
     for (std::size_t k = 0; k < s.x.size(); ++k) {
       FullModel::ShiftedSolver solver;
-      const bool structured = solver.linearise(m, s.x[k], 0.0);
-      CHECK(structured == !m.environment().heating);  // the temperature rows are KLU's
-      if (!structured) continue;
+      REQUIRE(solver.linearise(m, s.x[k], 0.0));
       const Matrix j = Matrix(m.jacobian(s.x[k], 0.0));
       for (const double a : {1e-3, 3e-2, 1.0, 30.0, 1e3}) {
         INFO("switches " << switches << ", " << s.label[k] << ", a = " << a);

@@ -170,29 +170,37 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
   // n = 5: two orbits of the pitch libration, and 200 s with S thrown at M at 2 m/s (slack
   // episodes, as above). The solvers differ by rounding (full_model_jacobian's test), so:
   // - with the same fixed steps the runs end within rounding of each other, amplified by the
-  //   flow: bound 1e-10 of the tether's 1e4 m scale (measured 1.6e-8 m and 7.9e-8 m);
+  //   flow: bound 1e-10 of the tether's 1e4 m scale (measured 1.7e-8 m and 2.9e-8 m; with
+  //   heating 1.8e-8 and 3.6e-8 m);
   // - adaptive at 1e-8 the controller's choices differ continuously, so the runs differ by
   //   their own global errors: each within 10× the other's error against a 1e-12 Dormand-Prince
-  //   run, or 1e-12 of the scale (measured: 4.9e-8 against 5.1e-8 m; 9.0e-6 against 5.8e-5 m).
+  //   run, or 1e-12 of the scale (measured: 4.9e-8 against 5.1e-8 m; 8.1e-6 against 5.8e-5 m;
+  //   with heating 3.9e-7 against 4.6e-7 m, 4.7e-5 against 6.8e-5 m).
   //   This only catches gross errors (error control would carry a slightly wrong J): the
   //   fixed-step comparison is the oracle.
   // A solver that declines hands each step to KLU: the same bits as KLU's own run, and one
   // linearisation counted per step.
-  Case c;
-  set_case_value(c, "model.type", "full");
-  set_case_value(c, "model.nodes", "5");
-  const FullModel model = FullModel::from_case(c);
-  const GeneralSolverOnly general{model};
-  const DecliningSolver declining{{model}};
+  // Each run also with heating, whose temperatures the structured solver eliminates first;
+  // with fixed steps they agree within 1e-10 of their 1e2 K scale (measured 6.4e-11 K and
+  // 8.0e-12 K).
   static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly> && HasShiftedSolver<DecliningSolver>);
+  for (const bool heated : {false, true})
   for (const double throw_speed : {0.0, 2.0}) {
+    Case c;
+    set_case_value(c, "model.type", "full");
+    set_case_value(c, "model.nodes", "5");
+    c.environment.heating = heated;
+    const FullModel model = FullModel::from_case(c);
+    const GeneralSolverOnly general{model};
+    const DecliningSolver declining{{model}};
     State x0 = model.initial_state(0.1, 0.0);
     const int sub = model.node_count() - 1;
     x0.segment<3>(model.velocity_index(sub)) -= throw_speed * model.relative_position(x0, sub).normalized();
     const double t_end = throw_speed > 0.0 ? 200.0 : 2.0 * model.parameters().orbit.period();
     const auto relative = Eigen::seqN(3, 3 * (model.node_count() - 1));  // ρ_1 .. ρ_S [m]
     const double scale = x0(relative).lpNorm<Eigen::Infinity>();
-    INFO("S thrown at " << throw_speed << " m/s");
+    const auto temperatures = Eigen::seqN(6 * model.node_count(), heated ? model.segment_count() : 0);
+    INFO("S thrown at " << throw_speed << " m/s" << (heated ? ", heating on" : ""));
     IntegratorSettings s;
     s.rtol = s.atol = 1e-8;
     auto structured = DenseRodas<FullModel>::make(s);
@@ -209,6 +217,7 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
       fallback.step_exactly(declining, h);
     }
     CHECK((structured.current_state() - klu.current_state())(relative).lpNorm<Eigen::Infinity>() < 1e-10 * scale);
+    if (heated) CHECK((structured.current_state() - klu.current_state())(temperatures).lpNorm<Eigen::Infinity>() < 1e-8);
     CHECK(structured.current_state() != klu.current_state());  // the structured path did run
     CHECK(fallback.current_state() == klu.current_state());
     CHECK(fallback.jacobian_evaluations() == steps);

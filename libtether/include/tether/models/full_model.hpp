@@ -140,8 +140,9 @@ class FullModel {
   // indefinite for a² below that, steps beyond about 2400 s, or where the elimination meets a
   // near-zero pivot; factorise then returns false (a pivot block's |det| below 1e-10 of the
   // product of its rows' norms, or the Schur complement's reciprocal condition below 1e-12)
-  // and RODAS factorises the sparse J with KLU instead. With heating (the temperature rows)
-  // linearise returns false.
+  // and RODAS factorises the sparse J with KLU instead. With heating the temperatures are
+  // eliminated first (Ṫ_s depends on T_s and on its segment's two nodes only), which keeps
+  // that structure.
   class ShiftedSolver {
    public:
     bool linearise(const FullModel& model, const State& x, double t);
@@ -151,12 +152,15 @@ class FullModel {
    private:
     using Border = Eigen::Matrix<double, 3, 6>;
     using Mat6 = Eigen::Matrix<double, 6, 6>;
-    void damping_product(const double* u, double* out) const;  // the velocity rows of J (0; u)
+    // The velocity rows' coupling to the eliminated unknowns: J's damping on u, less its
+    // thermal columns on the temperatures u_t scaled by 1/(a − θ_s).
+    void coupling_product(const double* u, const double* u_t, double* out) const;
     forces::JacobianBlocks linear_;  // J's blocks at the step's start (absolute coordinates)
     forces::BlockKinds kinds_;       // which optional blocks the model fills
     Eigen::ArrayXd inverse_mass_;
     int nodes_ = 0;
     double a_ = 0.0;
+    std::vector<double> thermal_scale_;  // heating: 1/(a − θ_s) per segment [s]
     std::vector<forces::Mat3> pivot_inverse_, upper_solved_, lower_solved_;  // P_k⁻¹, P_k⁻¹ U_k, P_k⁻¹ L_k
     std::vector<Border> border_solved_;                               // (T⁻¹ E)_k
     Eigen::PartialPivLU<Mat6> schur_lu_;
