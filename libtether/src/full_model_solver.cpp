@@ -5,22 +5,26 @@
 // damping and light blocks, G_i, D_i node i's own ∂A_i/∂X_i and ∂A_i/∂V_i):
 //   ∂A_s/∂d_s = (K_s + ½ L_s)/m_s,  ∂A_{s+1}/∂d_s = (−K_s + ½ L_s)/m_{s+1},
 //   ∂A_s/∂ḋ_s = C_s/m_s,            ∂A_{s+1}/∂ḋ_s = −C_s/m_{s+1}.
-// With heating, segment s's temperature T_s pulls as ∂f_s/∂T_s = t_s, and
-// Ṫ_s = … + h_s·δd_s + c_s·δr_c + θ_s δT_s (heat_stretch, heat_centre, heat_self; r_c the
-// segment's centre). The temperatures are eliminated first: δT_s = (b_T + h_s·δd_s + c_s·δr_c)/(a − θ_s),
-// which adds to each segment's coupling the rank-one t_s (h_s ± ½ c_s)ᵀ/(a − θ_s) (+ for the
-// upper block, − for the lower), and to each node's own block the row sums of those,
-// ±t_s c_sᵀ/(a − θ_s)/m_i: the structure below is unchanged.
 // S = a² I − a C − K is block tridiagonal:
 //   upper_i = S(i, i+1) = −(K_i + ½ L_i + a C_i)/m_i,
 //   lower_i = S(i, i−1) = −(K_{i−1} − ½ L_{i−1} + a C_{i−1})/m_i,
 //   diag_i  = a² I − a D_i − G_i − upper_i − lower_i  (a row's segment terms add to zero).
+// Heating adds the temperatures T_s to the state: J's velocity rows gain the columns
+// H = ∂A/∂T (segment s pulls as ∂f_s/∂T_s = t_s, thermal expansion), and the temperature rows
+// are Θ = ∂Ṫ/∂X, with ∂Ṫ_s = h_s·δd_s + c_s·δr_c + θ_s δT_s (heat_stretch, heat_centre,
+// heat_self; r_c the segment's centre), and no velocity columns. With D = diag(a − θ_s)
+// (θ_s ≤ 0: the radiation's −4 T_s³ times positive constants; so a − θ_s ≥ a > 0) the
+// temperatures are eliminated first,
+//   y_T = D⁻¹ (b_T + Θ y_p),   (a² I − a C − K − H D⁻¹ Θ) y_p = b_v + (a − C) b_p + H D⁻¹ b_T,
+// so K above stands for K + H D⁻¹ Θ: each segment's K_s gains t_s (h_s ± ½ c_s)ᵀ/(a − θ_s)
+// (+ in upper_s, − in lower_{s+1}), and each node's G_i the row sums of those, which do not
+// vanish: + t_i c_iᵀ/((a − θ_i) m_i) from its segment below, − t_{i−1} c_{i−1}ᵀ/((a − θ_{i−1}) m_i)
+// from the one above. The structure is unchanged.
 // In the Encke layout (rows i ≥ 1 are A_i − A_0, and δX_i = δr_M + δρ_i) it becomes S':
 //   S'(0, 0) = a² I − a D_0 − G_0,   S'(0, 1) = upper_0,   S'(0, j ≥ 2) = 0,
 //   S'(i, 0) = −a (D_i − D_0) − (G_i − G_0),   S'(i, 1) = S(i, 1) − upper_0,
 //   S'(i, j ≥ 2) = S(i, j)   for i ≥ 1.
 // The differences D_i − D_0 and G_i − G_0 are formed before a² I could round them away.
-#include <algorithm>
 #include <cmath>
 
 #include "tether/models/full_model.hpp"
@@ -58,11 +62,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   const bool heated = kinds_.temperature;
   if (heated) {
     thermal_scale_.resize(N - 1);
-    for (int s = 0; s + 1 < N; ++s) {  // 1/(a − θ_s); θ_s < 0 (radiation), so a − θ_s > a
-      const double shifted = a - j.heat_self[s];
-      if (!(std::abs(shifted) >= 1e-10 * std::max(a, std::abs(j.heat_self[s])))) return false;
-      thermal_scale_[s] = 1.0 / shifted;
-    }
+    for (int s = 0; s + 1 < N; ++s) thermal_scale_[s] = 1.0 / (a - j.heat_self[s]);  // D⁻¹
   }
   const auto own_velocity = [&](int i) { return kinds_.own_velocity ? j.own_velocity[i] : Mat3::Zero().eval(); };
   const auto own_position = [&](int i) {  // G_i, and with heating its segments' row sums
@@ -126,7 +126,7 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   return schur_lu_.rcond() >= 1e-12;
 }
 
-// out = C' u − H' D⁻¹ u_T: δA_i from δV_i = u_0 + u_i (u_0 for M) and each segment's δḋ, and
+// out = C' u − H' D⁻¹ u_T (primes: in the Encke layout): δA_i from δV_i = u_0 + u_i (u_0 for M) and each segment's δḋ, and
 // with heating from δT_s = u_T,s/(a − θ_s), then rows i ≥ 1 less M's.
 void FullModel::ShiftedSolver::coupling_product(const double* u, const double* u_t, double* out) const {
   const int N = nodes_;
@@ -178,7 +178,10 @@ void FullModel::ShiftedSolver::solve(State& b) const {
   if (kinds_.temperature) {  // y_T = D⁻¹ (b_T + Θ' y_p), δd and δr_c from the relative coordinates
     for (int s = 0; s + 1 < N; ++s) {
       Vec3 stretch = V(y + 3 * (s + 1)), centre = V(y) + 0.5 * V(y + 3 * (s + 1));
-      if (s) stretch -= V(y + 3 * s), centre += 0.5 * V(y + 3 * s);
+      if (s) {
+        stretch -= V(y + 3 * s);
+        centre += 0.5 * V(y + 3 * s);
+      }
       bt[s] = thermal_scale_[s] * (bt[s] + linear_.heat_stretch[s].dot(stretch) + linear_.heat_centre[s].dot(centre));
     }
   }

@@ -79,7 +79,9 @@ TEST_CASE("Dopri5Lanes: its dense output has order 4", "[integrator][lanes][conv
   // One step of h per lane (fixed as above) from the exact state; the interpolant at 0.37 h
   // against the closed form: a continuous extension of order 4 has a local error O(h⁵), the
   // step's own end point O(h⁶). Measured on its own (not only against DenseIntegrator, below),
-  // so that an error shared with Odeint's calc_state would still be seen.
+  // so that an error shared with Odeint's calc_state would still be seen; a cubic Hermite
+  // interpolant would give 4. Measured slopes 5.05, 5.01, 5.00; the smallest error, 1.2e-10,
+  // is 1e6 times round-off.
   const std::array<double, lane_count> h{0.4, 0.2, 0.1, 0.05};
   std::array<IntegratorSettings, lane_count> settings;
   for (int i = 0; i < lane_count; ++i) {

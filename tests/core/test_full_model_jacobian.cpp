@@ -341,11 +341,13 @@ TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-of
   // Oracles: the residual against the dense a I − J (J the exact sparse Jacobian tested above),
   // whatever the conditioning, and Eigen's dense partial-pivoting LU where a I − J is well
   // conditioned (a ≥ 1: κ∞ ≤ 110 measured).
-  // Bounds: a stable elimination leaves a normwise backward error of a few n·eps (n = 132:
-  // 3e-14). y_v = a y_p − b_p cancels as a² outgrows the stiffness, which costs up to a²/‖K‖
-  // ulps: measured 1.6e-13 backward and 3.6e-13 against the dense solve at a = 1e3, against
-  // ≤ 9e-14 and ≤ 1e-14 at a ≤ 30. Hence 1e-12 for both. M's own six components are compared
-  // on their own scale too (the Schur complement's rows 0-2), to 1e-12.
+  // Bounds: a stable elimination leaves a normwise backward error of a few n·eps (n = 132, or
+  // 153 with heating: 3e-14). y_v = a y_p − b_p cancels as a² outgrows the stiffness, which
+  // costs up to a²/‖K‖ ulps: measured 1.6e-13 backward and 3.6e-13 against the dense solve at
+  // a = 1e3, against ≤ 9e-14 and ≤ 1e-14 at a ≤ 30 (with heating at most 1.24e-13 backward).
+  // Hence 1e-12 for both. M's own six components are compared on their own scale too (the
+  // Schur complement's rows 0-2), to 1e-12, and so are the temperatures, which the eliminated
+  // y_T = (b_T + Θ y_p)/(a − θ) gives (measured at most 7.8e-16 of theirs).
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
   for (unsigned switches = 0; switches < 16; ++switches) {
@@ -381,6 +383,9 @@ TEST_CASE("full model: (a I − J)⁻¹ b in J's structure solves it to round-of
         }
         CHECK(difference.lpNorm<Eigen::Infinity>() < 1e-12 * own.lpNorm<Eigen::Infinity>());
         CHECK(mother_difference.lpNorm<Eigen::Infinity>() < 1e-12 * mother.lpNorm<Eigen::Infinity>());
+        const Eigen::Index temperatures = n - 6 * m.node_count();
+        if (temperatures > 0)
+          CHECK(difference.tail(temperatures).lpNorm<Eigen::Infinity>() < 1e-12 * dense.tail(temperatures).lpNorm<Eigen::Infinity>());
       }
     }
   }

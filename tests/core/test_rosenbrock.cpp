@@ -180,64 +180,76 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
   //   fixed-step comparison is the oracle.
   // A solver that declines hands each step to KLU: the same bits as KLU's own run, and one
   // linearisation counted per step.
-  // Each run also with heating, whose temperatures the structured solver eliminates first;
-  // with fixed steps they agree within 1e-10 of their 1e2 K scale (measured 6.4e-11 K and
-  // 8.0e-12 K).
+  // Each run also with heating, whose temperatures the structured solver eliminates first:
+  // they are held to the same bounds on their own scale (the start's, 2.9e2 K; measured with
+  // fixed steps 6.4e-11 K and 8.0e-12 K apart; adaptive errors 1.8e-8 against 1.9e-8 K,
+  // 1.8e-8 against 2.4e-8 K).
   static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly> && HasShiftedSolver<DecliningSolver>);
-  for (const bool heated : {false, true})
-  for (const double throw_speed : {0.0, 2.0}) {
-    Case c;
-    set_case_value(c, "model.type", "full");
-    set_case_value(c, "model.nodes", "5");
-    c.environment.heating = heated;
-    const FullModel model = FullModel::from_case(c);
-    const GeneralSolverOnly general{model};
-    const DecliningSolver declining{{model}};
-    State x0 = model.initial_state(0.1, 0.0);
-    const int sub = model.node_count() - 1;
-    x0.segment<3>(model.velocity_index(sub)) -= throw_speed * model.relative_position(x0, sub).normalized();
-    const double t_end = throw_speed > 0.0 ? 200.0 : 2.0 * model.parameters().orbit.period();
-    const auto relative = Eigen::seqN(3, 3 * (model.node_count() - 1));  // ρ_1 .. ρ_S [m]
-    const double scale = x0(relative).lpNorm<Eigen::Infinity>();
-    const auto temperatures = Eigen::seqN(6 * model.node_count(), heated ? model.segment_count() : 0);
-    INFO("S thrown at " << throw_speed << " m/s" << (heated ? ", heating on" : ""));
-    IntegratorSettings s;
-    s.rtol = s.atol = 1e-8;
-    auto structured = DenseRodas<FullModel>::make(s);
-    auto klu = DenseRodas<GeneralSolverOnly>::make(s);
-    auto fallback = DenseRodas<DecliningSolver>::make(s);
-    structured.initialize(x0, 0.0, 1e-2);
-    klu.initialize(x0, 0.0, 1e-2);
-    fallback.initialize(x0, 0.0, 1e-2);
-    const double h = throw_speed > 0.0 ? 0.05 : 5.0;
-    const int steps = static_cast<int>(t_end / h);
-    for (int k = 0; k < steps; ++k) {
-      structured.step_exactly(model, h);
-      klu.step_exactly(general, h);
-      fallback.step_exactly(declining, h);
-    }
-    CHECK((structured.current_state() - klu.current_state())(relative).lpNorm<Eigen::Infinity>() < 1e-10 * scale);
-    if (heated) CHECK((structured.current_state() - klu.current_state())(temperatures).lpNorm<Eigen::Infinity>() < 1e-8);
-    CHECK(structured.current_state() != klu.current_state());  // the structured path did run
-    CHECK(fallback.current_state() == klu.current_state());
-    CHECK(fallback.jacobian_evaluations() == steps);
-    CHECK(fallback.factorisations() == steps);
+  for (const bool heated : {false, true}) {
+    for (const double throw_speed : {0.0, 2.0}) {
+      Case c;
+      set_case_value(c, "model.type", "full");
+      set_case_value(c, "model.nodes", "5");
+      c.environment.heating = heated;
+      const FullModel model = FullModel::from_case(c);
+      const GeneralSolverOnly general{model};
+      const DecliningSolver declining{{model}};
+      State x0 = model.initial_state(0.1, 0.0);
+      const int sub = model.node_count() - 1;
+      x0.segment<3>(model.velocity_index(sub)) -= throw_speed * model.relative_position(x0, sub).normalized();
+      const double t_end = throw_speed > 0.0 ? 200.0 : 2.0 * model.parameters().orbit.period();
+      const auto relative = Eigen::seqN(3, 3 * (model.node_count() - 1));  // ρ_1 .. ρ_S [m]
+      const double scale = x0(relative).lpNorm<Eigen::Infinity>();
+      const auto temperatures = Eigen::seqN(6 * model.node_count(), heated ? model.segment_count() : 0);
+      const double temperature_scale = heated ? x0(temperatures).lpNorm<Eigen::Infinity>() : 0.0;
+      INFO("S thrown at " << throw_speed << " m/s" << (heated ? ", heating on" : ""));
+      IntegratorSettings s;
+      s.rtol = s.atol = 1e-8;
+      auto structured = DenseRodas<FullModel>::make(s);
+      auto klu = DenseRodas<GeneralSolverOnly>::make(s);
+      auto fallback = DenseRodas<DecliningSolver>::make(s);
+      structured.initialize(x0, 0.0, 1e-2);
+      klu.initialize(x0, 0.0, 1e-2);
+      fallback.initialize(x0, 0.0, 1e-2);
+      const double h = throw_speed > 0.0 ? 0.05 : 5.0;
+      const int steps = static_cast<int>(t_end / h);
+      for (int k = 0; k < steps; ++k) {
+        structured.step_exactly(model, h);
+        klu.step_exactly(general, h);
+        fallback.step_exactly(declining, h);
+      }
+      CHECK((structured.current_state() - klu.current_state())(relative).lpNorm<Eigen::Infinity>() < 1e-10 * scale);
+      if (heated)
+        CHECK((structured.current_state() - klu.current_state())(temperatures).lpNorm<Eigen::Infinity>() <
+              1e-10 * temperature_scale);
+      CHECK(structured.current_state() != klu.current_state());  // the structured path did run
+      CHECK(fallback.current_state() == klu.current_state());
+      CHECK(fallback.jacobian_evaluations() == steps);
+      CHECK(fallback.factorisations() == steps);
 
-    IntegratorSettings tight;
-    tight.rtol = tight.atol = 1e-12;
-    const State reference = integrate_observed(model, x0, 0.0, t_end, t_end, tight, [](double, const State&) { return true; });
-    structured.initialize(x0, 0.0, 1e-2);
-    klu.initialize(x0, 0.0, 1e-2);
-    while (structured.current_time() < t_end) structured.do_step(model);
-    while (klu.current_time() < t_end) klu.do_step(general);
-    State xs(x0.size()), xk(x0.size());
-    structured.calc_state(t_end, xs);
-    klu.calc_state(t_end, xk);
-    const double error_structured = (xs - reference)(relative).lpNorm<Eigen::Infinity>();
-    const double error_klu = (xk - reference)(relative).lpNorm<Eigen::Infinity>();
-    INFO("errors against the reference: structured " << error_structured << " m, KLU " << error_klu << " m");
-    CHECK(error_structured < 10.0 * std::max(error_klu, 1e-12 * scale));
-    CHECK(error_klu < 10.0 * std::max(error_structured, 1e-12 * scale));
+      IntegratorSettings tight;
+      tight.rtol = tight.atol = 1e-12;
+      const State reference =
+          integrate_observed(model, x0, 0.0, t_end, t_end, tight, [](double, const State&) { return true; });
+      structured.initialize(x0, 0.0, 1e-2);
+      klu.initialize(x0, 0.0, 1e-2);
+      while (structured.current_time() < t_end) structured.do_step(model);
+      while (klu.current_time() < t_end) klu.do_step(general);
+      State xs(x0.size()), xk(x0.size());
+      structured.calc_state(t_end, xs);
+      klu.calc_state(t_end, xk);
+      const double error_structured = (xs - reference)(relative).lpNorm<Eigen::Infinity>();
+      const double error_klu = (xk - reference)(relative).lpNorm<Eigen::Infinity>();
+      INFO("errors against the reference: structured " << error_structured << " m, KLU " << error_klu << " m");
+      CHECK(error_structured < 10.0 * std::max(error_klu, 1e-12 * scale));
+      CHECK(error_klu < 10.0 * std::max(error_structured, 1e-12 * scale));
+      if (!heated) continue;
+      const double heat_error_structured = (xs - reference)(temperatures).lpNorm<Eigen::Infinity>();
+      const double heat_error_klu = (xk - reference)(temperatures).lpNorm<Eigen::Infinity>();
+      INFO("temperature errors: structured " << heat_error_structured << " K, KLU " << heat_error_klu << " K");
+      CHECK(heat_error_structured < 10.0 * std::max(heat_error_klu, 1e-12 * temperature_scale));
+      CHECK(heat_error_klu < 10.0 * std::max(heat_error_structured, 1e-12 * temperature_scale));
+    }
   }
 }
 
