@@ -269,10 +269,11 @@ std::optional<PointOutcome> OrbitDiagramTask::compute(std::size_t index, const s
   return outcome(std::move(*r), checkpoint_header());
 }
 
-// The lanes pay in AVX2 builds (lanes.hpp), for independent points on eccentric orbits: the
-// swept e, unless it stays 0, or the case's.
+// The lanes pay for independent points on eccentric orbits: the swept e, unless it stays 0, or
+// the case's. On x86-64, where they were measured (lanes.hpp): 2.46× in AVX2 builds, 1.11× as
+// two SSE2 halves in the baseline, with bitwise the results of one point at a time there.
 bool OrbitDiagramTask::in_lanes() const {
-#ifdef __AVX2__
+#ifdef __x86_64__
   const auto positive = [](double e) { return e > 0.0; };
   const bool eccentric = grid_.parameter != "orbit.eccentricity" ? case_.orbit.eccentricity > 0.0
                          : grid_.listed.empty()                 ? grid_.from > 0.0 || grid_.to > 0.0

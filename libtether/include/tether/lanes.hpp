@@ -18,7 +18,7 @@
 // any other takes Lanes by const reference, and no call between two objects can cross that
 // ABI; the warning is silenced around the definitions (TETHER_LANES_BEGIN/END). Built
 // without AVX the lanes still compute the same bits, in two SSE2 halves; the sweep uses them
-// only in AVX2 builds (orbit_diagram_task.cpp).
+// on x86-64 (orbit_diagram_task.cpp), measured faster in both builds.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
