@@ -41,19 +41,33 @@ State start() {
   return x;
 }
 
-}  // namespace
-
-TEST_CASE("Dopri5Lanes: steps of fixed size converge with order 5", "[integrator][lanes]") {
-  // A tolerance of 1e3 accepts every trial, and max_step = initial_step = h fixes the step,
-  // so each lane is the Dormand-Prince 5th-order method with its own h; the global error at
-  // t ≈ 10 then falls as h^5 (it stays well above round-off: 3e-9 at the smallest h).
-  const std::array<double, lane_count> h{0.4, 0.2, 0.1, 0.05};
+// One fixed step size per lane: a tolerance of 1e3 accepts every trial, and max_step =
+// initial_step = h fixes the step.
+constexpr std::array<double, lane_count> fixed_h{0.4, 0.2, 0.1, 0.05};
+std::array<IntegratorSettings, lane_count> fixed_steps() {
   std::array<IntegratorSettings, lane_count> settings;
   for (int i = 0; i < lane_count; ++i) {
     settings[i].rtol = settings[i].atol = 1e3;
-    settings[i].max_step = settings[i].initial_step = h[i];
+    settings[i].max_step = settings[i].initial_step = fixed_h[i];
   }
-  Dopri5Lanes<LaneOscillator> lanes(LaneOscillator{lane_broadcast(1.0)}, settings);
+  return settings;
+}
+
+// The errors at the halved steps of fixed_h fall as h^power.
+void check_power(const std::array<double, lane_count>& error, double power) {
+  for (int i = 1; i < lane_count; ++i) {
+    INFO("h = " << fixed_h[i] << ": error " << error[i] << ", against " << error[i - 1] << " at h = " << fixed_h[i - 1]);
+    CHECK_THAT(std::log2(error[i - 1] / error[i]), Catch::Matchers::WithinAbs(power, 0.3));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Dopri5Lanes: steps of fixed size converge with order 5", "[integrator][lanes]") {
+  // With fixed steps each lane is the Dormand-Prince 5th-order method with its own h; the
+  // global error at t ≈ 10 then falls as h^5 (it stays well above round-off: 3e-9 at the
+  // smallest h).
+  Dopri5Lanes<LaneOscillator> lanes(LaneOscillator{lane_broadcast(1.0)}, fixed_steps());
   for (int i = 0; i < lane_count; ++i) lanes.initialize(i, start(), 0.0);
   std::array<double, lane_count> error{};
   State x;
@@ -68,41 +82,29 @@ TEST_CASE("Dopri5Lanes: steps of fixed size converge with order 5", "[integrator
       lanes.stop(i);
     }
   }
-  for (int i = 1; i < lane_count; ++i) {
-    INFO("h = " << h[i] << ": error " << error[i] << ", against " << error[i - 1] << " at h = " << h[i - 1]);
-    CHECK_THAT(std::log2(error[i - 1] / error[i]), Catch::Matchers::WithinAbs(5.0, 0.3));
-  }
+  check_power(error, 5.0);
   CHECK(lanes.counters(0).rejected_steps == 0);
 }
 
 TEST_CASE("Dopri5Lanes: its dense output has order 4", "[integrator][lanes][convergence]") {
-  // One step of h per lane (fixed as above) from the exact state; the interpolant at 0.37 h
+  // One fixed step of h per lane from the exact state; the interpolant at 0.37 h
   // against the closed form: a continuous extension of order 4 has a local error O(h⁵), the
   // step's own end point O(h⁶). Measured on its own (not only against DenseIntegrator, below),
   // so that an error shared with Odeint's calc_state would still be seen; a cubic Hermite
   // interpolant would give 4. Measured slopes 5.05, 5.01, 5.00; the smallest error, 1.2e-10,
   // is 1e6 times round-off.
-  const std::array<double, lane_count> h{0.4, 0.2, 0.1, 0.05};
-  std::array<IntegratorSettings, lane_count> settings;
-  for (int i = 0; i < lane_count; ++i) {
-    settings[i].rtol = settings[i].atol = 1e3;
-    settings[i].max_step = settings[i].initial_step = h[i];
-  }
-  Dopri5Lanes<LaneOscillator> lanes(LaneOscillator{lane_broadcast(1.0)}, settings);
+  Dopri5Lanes<LaneOscillator> lanes(LaneOscillator{lane_broadcast(1.0)}, fixed_steps());
   for (int i = 0; i < lane_count; ++i) lanes.initialize(i, start(), 0.0);
   lanes.attempt();
   std::array<double, lane_count> error{};
   State x;
   for (int i = 0; i < lane_count; ++i) {
     REQUIRE(lanes.accepted(i));
-    const double t = 0.37 * h[i];
+    const double t = 0.37 * fixed_h[i];
     lanes.state_at(i, t, x);
     error[i] = std::hypot(x[0] - std::cos(t), x[1] + std::sin(t));
   }
-  for (int i = 1; i < lane_count; ++i) {
-    INFO("h = " << h[i] << ": error " << error[i] << ", against " << error[i - 1] << " at h = " << h[i - 1]);
-    CHECK_THAT(std::log2(error[i - 1] / error[i]), Catch::Matchers::WithinAbs(5.0, 0.3));
-  }
+  check_power(error, 5.0);
 }
 
 TEST_CASE("Dopri5Lanes: a lane takes DenseIntegrator's dopri5 steps", "[integrator][lanes]") {
