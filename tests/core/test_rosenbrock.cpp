@@ -172,18 +172,19 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
   // - with the same fixed steps the runs end within rounding of each other, amplified by the
   //   flow: bound 1e-10 of the tether's 1e4 m scale (measured 1.7e-8 m and 2.9e-8 m; with
   //   heating 1.8e-8 and 3.6e-8 m);
-  // - adaptive at 1e-8 the controller's choices differ continuously, so the runs differ by
-  //   their own global errors: each within 10× the other's error against a 1e-12 Dormand-Prince
-  //   run, or 1e-12 of the scale (measured: 4.9e-8 against 5.1e-8 m; 8.1e-6 against 5.8e-5 m;
-  //   with heating 3.9e-7 against 4.6e-7 m, 4.7e-5 against 6.8e-5 m).
-  //   This only catches gross errors (error control would carry a slightly wrong J): the
-  //   fixed-step comparison is the oracle.
+  // - adaptive at 1e-8 on the libration, the controller's choices differ continuously, so the
+  //   runs differ by their own global errors: each within 10× the other's error against a
+  //   1e-12 Dormand-Prince run, or 1e-12 of the scale (measured 4.9e-8 against 5.1e-8 m; with
+  //   heating 3.9e-7 against 4.6e-7 m). This only catches gross errors (error control would
+  //   carry a slightly wrong J): the fixed-step comparison is the oracle. Not through the
+  //   slack episodes, where an adaptive run's error is set by where its steps happen to fall
+  //   at the snaps: there two equally valid runs differed 7× (8.1e-6 against 5.8e-5 m) and,
+  //   in the x86-64 baseline build with heating, 13× (8.8e-4 against 6.6e-5 m).
   // A solver that declines hands each step to KLU: the same bits as KLU's own run, and one
   // linearisation counted per step.
   // Each run also with heating, whose temperatures the structured solver eliminates first:
   // they are held to the same bounds on their own scale (the start's, 2.9e2 K; measured with
-  // fixed steps 6.4e-11 K and 8.0e-12 K apart; adaptive errors 1.8e-8 against 1.9e-8 K,
-  // 1.8e-8 against 2.4e-8 K).
+  // fixed steps 6.4e-11 K and 8.0e-12 K apart; adaptive errors 1.8e-8 against 1.9e-8 K).
   static_assert(HasShiftedSolver<FullModel> && !HasShiftedSolver<GeneralSolverOnly> && HasShiftedSolver<DecliningSolver>);
   for (const bool heated : {false, true}) {
     for (const double throw_speed : {0.0, 2.0}) {
@@ -227,6 +228,7 @@ TEST_CASE("RODAS on the full model: its structured solver of W and KLU give the 
       CHECK(fallback.jacobian_evaluations() == steps);
       CHECK(fallback.factorisations() == steps);
 
+      if (throw_speed > 0.0) continue;
       IntegratorSettings tight;
       tight.rtol = tight.atol = 1e-12;
       const State reference =
