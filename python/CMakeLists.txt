@@ -40,7 +40,7 @@ if(TETHER_BUILD_TESTS)
     add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                         "${CMAKE_CURRENT_SOURCE_DIR}/tests")
     set(tether_python_test_environment "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "TETHER_EXECUTABLE=$<TARGET_FILE:tether>"
-                                       "TETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                                       "TETHER_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "TETHER_BUILD_DIR=${PROJECT_BINARY_DIR}")
     # Under AddressSanitizer (the asan preset) the interpreter is not instrumented: the ASan
     # runtime must be loaded before it, with libstdc++ (else ASan finds no __cxa_throw to
     # intercept and aborts at the module's first C++ exception), and the interpreter's own

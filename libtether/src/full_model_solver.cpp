@@ -126,8 +126,8 @@ bool FullModel::ShiftedSolver::factorise(double a) {
   return schur_lu_.rcond() >= 1e-12;
 }
 
-// out = C' u − H' D⁻¹ u_T (primes: in the Encke layout): δA_i from δV_i = u_0 + u_i (u_0 for M) and each segment's δḋ, and
-// with heating from δT_s = u_T,s/(a − θ_s), then rows i ≥ 1 less M's.
+// out = C' u − H' D⁻¹ u_T (primes: in the Encke layout): δA_i from δV_i = u_0 + u_i (u_0 for
+// M) and each segment's δḋ, and with heating from δT_s = u_T,s/(a − θ_s), then rows i ≥ 1 less M's.
 void FullModel::ShiftedSolver::coupling_product(const double* u, const double* u_t, double* out) const {
   const int N = nodes_;
   using V = Eigen::Map<const Vec3>;

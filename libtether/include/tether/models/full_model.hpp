@@ -136,12 +136,12 @@ class FullModel {
   // which depends on r_M and ρ_1). The tridiagonal part, nodes 2..n+1, is factorised by block
   // elimination, each pivot block inverted and none exchanged, and the two border columns by a
   // 6 × 6 Schur complement with partial pivoting. A pivot block is a² I plus the tether's
-  // stiffness and damping (with heating, and its thermal terms below), less the gravity
-  // gradient (−2μ/r³ radially): it can only become
-  // indefinite for a² below that, steps beyond about 2400 s, or where the elimination meets a
-  // near-zero pivot; factorise then returns false (a pivot block's |det| below 1e-10 of the
-  // product of its rows' norms, or the Schur complement's reciprocal condition below 1e-12)
-  // and RODAS factorises the sparse J with KLU instead. With heating the temperatures are
+  // stiffness and damping (and with heating the thermal terms below), less the gravity
+  // gradient (−2μ/r³ radially): it can only become indefinite for a² below that, steps
+  // beyond about 2400 s, or where the elimination meets a near-zero pivot; factorise then
+  // returns false (a pivot block's |det| below 1e-10 of the product of its rows' norms, or the
+  // Schur complement's reciprocal condition below 1e-12) and RODAS factorises the sparse J
+  // with KLU instead. With heating the temperatures are
   // eliminated first: Ṫ_s depends on T_s and on its segment's two nodes only, so
   // y_T = (a − θ)⁻¹ (b_T + Θ y_p) and the position system keeps the structure above, its K
   // gaining H (a − θ)⁻¹ Θ and its right-hand side H (a − θ)⁻¹ b_T (H = ∂A/∂T, Θ = ∂Ṫ/∂X,
