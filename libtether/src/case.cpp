@@ -179,6 +179,11 @@ std::vector<KeySpec> build_keys() {
            "error tolerance (atol = rtol) of the tangent vectors of lyapunov, map and periodic orbits, at least "
            "100 machine epsilons; 0 means integrator.atol and rtol",
            &C::integrator, &C::Integrator::tangent_tolerance, 0, 1e-2),
+      boolean("integrator", "stability_limit",
+              "cap an explicit stepper's step at 0.95 of its stability bound on the full model's stiff axial "
+              "modes (eigenvalues of J at the taut reference state), instead of letting the error control "
+              "find it by rejected trials",
+              &C::integrator, &C::Integrator::stability_limit),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
       boolean("output", "full_state", "also write the full state vector at every sample", &C::output,

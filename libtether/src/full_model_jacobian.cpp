@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "tether/models/full_model.hpp"
 
 namespace tether {
@@ -209,6 +211,14 @@ FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
   for (Eigen::Index c = 0; c < j.outerSize(); ++c)
     for (SparseMatrix::InnerIterator it(j, c); it; ++it) it.valueRef() = compressed(it.row(), colour_[c]);
   return j;
+}
+
+const Eigen::VectorXcd& FullModel::reference_spectrum() const {
+  std::call_once(reference_spectrum_->computed, [this] {
+    const Matrix j = jacobian(initial_state(0.0, 0.0), 0.0);
+    reference_spectrum_->values = Eigen::EigenSolver<Matrix>(j, false).eigenvalues();
+  });
+  return reference_spectrum_->values;
 }
 
 }  // namespace tether

@@ -84,8 +84,8 @@ bool stopping();
 // A model, made interruptible: once stopping(), the next RHS call throws std::domain_error,
 // which the integrator turns into an IntegrationError, so points in flight end within one
 // step. One relaxed atomic load per RHS call is free next to the RHS itself. It forwards the
-// model's section and its step limit, state check, switches, Jacobian and solver of W (rodas)
-// and Jacobian products (tangent flows).
+// model's section and its step limit, reference spectrum (the stability limit), state check,
+// switches, Jacobian and solver of W (rodas) and Jacobian products (tangent flows).
 template <class M>
 struct Interruptible {
   const M* model;
@@ -100,6 +100,11 @@ struct Interruptible {
     requires HasSectionStepLimit<M>
   {
     return model->section_step_limit();
+  }
+  const Eigen::VectorXcd& reference_spectrum() const
+    requires HasReferenceSpectrum<M>
+  {
+    return model->reference_spectrum();
   }
   auto switches(const State& x) const
     requires HasSwitches<M>

@@ -8,5 +8,6 @@ tether_test_suite(test_core
   test_kepler.cpp
   test_reduced_model.cpp
   test_rosenbrock.cpp
+  test_stability_limit.cpp
   test_work_counters.cpp
 )

@@ -18,9 +18,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -55,6 +57,10 @@ struct IntegratorSettings {
   double initial_step = 1e-2;  // first trial step [s]
   StepperKind stepper = StepperKind::dopri5;
   long max_steps = 100000000;  // step budget of one integration (from initialize() on)
+  // An explicit stepper on a system with a reference spectrum (HasReferenceSpectrum: the full
+  // model) takes max_step = min(max_step, stability_margin × its stability bound on that
+  // spectrum): stability_limited below.
+  bool stability_limit = true;
   // The tangent block of a variational flow's state (set by analysis/tangent.hpp's
   // tangent_settings): from index tangent_offset = n on, the tangent_count columns of Q
   // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed. Q' = J Q is linear, so a
@@ -378,6 +384,118 @@ struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
   }
 };
 
+// The stability bound of an explicit stepper on a linear spectrum. A step h maps y' = λy to
+// y_{n+1} = R(hλ) y_n, R the method's stability polynomial, so a mode with Re λ < 0 decays
+// only while |R(hλ)| <= 1. Beyond the first h along hλ's ray where |R| exceeds 1 the error
+// control finds the bound by trial and error instead: on the full model's stiffest axial mode
+// (λ ≈ −4 ± 12i at n = 20, bound 0.256 s for dopri5) it rejects one trial step in four
+// (results/BENCHMARKS.md, "The stability limit").
+//
+// R is measured on the stepper itself, not copied from its tableau: one step h = 1 of the
+// real form of y' = zy, y' = [[a, −b], [b, a]] y with z = a + ib, from (1, 0) gives
+// (Re R(z), Im R(z)). Sixteen such steps on |z| = 4 and a discrete Fourier transform give
+// R's coefficients exactly up to rounding, the degree being the number of stages (dopri5 6,
+// dop853 12, rkf78 13) and so below 16.
+namespace detail {
+
+struct TestEquation {  // y' = zy in real form
+  double a, b;
+  void operator()(const State& y, State& dydt, double) const {
+    dydt.resize(2);
+    dydt << a * y[0] - b * y[1], b * y[0] + a * y[1];
+  }
+  Eigen::Index dimension() const { return 2; }
+};
+
+inline std::complex<double> one_step_amplification(StepperKind kind, std::complex<double> z) {
+  const TestEquation system{z.real(), z.imag()};
+  State y(2);
+  y << 1.0, 0.0;
+  if (kind == StepperKind::dopri5) Dopri5().do_step(system, y, 0.0, 1.0);
+  if (kind == StepperKind::rkf78) Rkf78().do_step(system, y, 0.0, 1.0);
+  if (kind == StepperKind::dop853) {  // one fixed step: no error test can fail, max_step = 1
+    DenseDop853 stepper(ErrorChecker(1e300, 0.0), PiStepAdjuster(1.0));
+    stepper.initialize(y, 0.0, 1.0);
+    stepper.do_step(system);
+    y = stepper.current_state();
+  }
+  return {y[0], y[1]};
+}
+
+}  // namespace detail
+
+// R's coefficients, R(z) = Σ_k c_k z^k, of dopri5, dop853 or rkf78 (measured once per stepper).
+using StabilityPolynomial = std::array<double, 16>;
+inline StabilityPolynomial measure_stability_polynomial(StepperKind kind) {
+  constexpr int points = 16;
+  constexpr double radius = 4.0;
+  std::array<std::complex<double>, points> r;
+  for (int j = 0; j < points; ++j)
+    r[j] = detail::one_step_amplification(kind, std::polar(radius, 2.0 * std::numbers::pi * j / points));
+  StabilityPolynomial c{};
+  for (int k = 0; k < points; ++k) {
+    std::complex<double> sum = 0.0;
+    for (int j = 0; j < points; ++j) sum += r[j] * std::polar(1.0, -2.0 * std::numbers::pi * j * k / points);
+    c[k] = sum.real() / points / std::pow(radius, k);
+  }
+  return c;
+}
+inline const StabilityPolynomial& stability_polynomial(StepperKind kind) {
+  static const std::array<StabilityPolynomial, 3> measured = {measure_stability_polynomial(StepperKind::dopri5),
+                                                              measure_stability_polynomial(StepperKind::dop853),
+                                                              measure_stability_polynomial(StepperKind::rkf78)};
+  if (kind == StepperKind::rodas) throw std::invalid_argument("rodas is implicit: it has no stability polynomial");
+  return measured[kind == StepperKind::dopri5 ? 0 : kind == StepperKind::dop853 ? 1 : 2];
+}
+
+// The largest h for which every mode of `spectrum` with Re λ < 0 has |R(sλ)| <= 1 for all
+// 0 < s <= h: along each ray, the first |z| where |R| exceeds 1, scanned in steps of 0.02 up
+// to 16 and refined by bisection, divided by |λ|. Infinite for rodas (L-stable) and for a
+// spectrum without damped modes (Re λ >= 0: growth the error control must follow, not a bound).
+inline double stability_step_limit(StepperKind kind, const Eigen::VectorXcd& spectrum) {
+  double limit = std::numeric_limits<double>::infinity();
+  if (kind == StepperKind::rodas) return limit;
+  const StabilityPolynomial& c = stability_polynomial(kind);
+  const auto amplification = [&c](std::complex<double> z) {
+    std::complex<double> r = 0.0;
+    for (auto k = c.rbegin(); k != c.rend(); ++k) r = r * z + *k;
+    return std::abs(r);
+  };
+  constexpr double scan = 0.02, reach = 16.0;
+  for (const std::complex<double> lambda : spectrum) {
+    if (!(lambda.real() < 0.0)) continue;
+    const std::complex<double> ray = lambda / std::abs(lambda);
+    double inside = 0.0, outside = 0.0;
+    for (double s = scan; s <= reach && outside == 0.0; s += scan) (amplification(s * ray) > 1.0 ? outside : inside) = s;
+    if (outside == 0.0) continue;
+    for (int i = 0; i < 50; ++i) {
+      const double mid = 0.5 * (inside + outside);
+      (amplification(mid * ray) > 1.0 ? outside : inside) = mid;
+    }
+    limit = std::min(limit, inside / std::abs(lambda));
+  }
+  return limit;
+}
+
+// The fraction of the bound a step is capped at. At the bound itself a stiff mode is not
+// damped at all (|R| = 0.99 a step for the full model's axial mode above); at 0.95 of it
+// |R| = 0.73, a decay of 1.3 /s against the mode's physical 4 /s, for 5% more steps.
+inline constexpr double stability_margin = 0.95;
+
+// The settings an integration of `system` runs with: max_step capped at stability_margin ×
+// stability_step_limit on the system's reference spectrum, for an explicit stepper, unless
+// settings.stability_limit is off or the system declares no spectrum.
+template <System S>
+IntegratorSettings stability_limited(const S& system, IntegratorSettings settings) {
+  if constexpr (HasReferenceSpectrum<S>) {
+    if (settings.stability_limit && settings.stepper != StepperKind::rodas) {
+      const double limit = stability_margin * stability_step_limit(settings.stepper, system.reference_spectrum());
+      if (limit < max_step_or_inf(settings)) settings.max_step = limit;
+    }
+  }
+  return settings;
+}
+
 // The dense steppers DenseIntegrator<S> can run: adding one is adding it to this list. RODAS
 // needs the system's Jacobian, so it is listed for the systems that have one.
 template <System S>
@@ -479,7 +597,7 @@ template <System S>
 class DenseIntegrator {
  public:
   DenseIntegrator(const S& system, const IntegratorSettings& settings)
-      : system_(system), settings_(settings), stepper_(detail::make_alternative<Steppers>(settings)) {}
+      : system_(system), settings_(stability_limited(system, settings)), stepper_(detail::make_alternative<Steppers>(settings_)) {}
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
   // new integrator would, whatever the step-size memory of the run before. A pending state
@@ -694,7 +812,7 @@ State integrate_observed(const S& system, const State& x0, double t0, double t_e
     }
   } report{counted, work};
   const CountingSystem<S> counting{&system, &counted.rhs_calls};
-  const double max_dt = max_step_or_inf(settings);
+  const double max_dt = max_step_or_inf(stability_limited(system, settings));
   PiStepAdjuster adjuster(max_dt);
   odeint::controlled_runge_kutta<Rkf78, ErrorChecker, std::reference_wrapper<PiStepAdjuster>> controlled(
       ErrorChecker(settings), std::ref(adjuster));

@@ -11,6 +11,7 @@ inline IntegratorSettings integrator_settings(const Case& c) {
   s.atol = c.integrator.atol;
   s.max_step = c.integrator.max_step;
   s.max_steps = c.integrator.max_steps;
+  s.stability_limit = c.integrator.stability_limit;
   s.tangent_tolerance = c.integrator.tangent_tolerance;
   // The words are those case.cpp accepts for integrator.stepper.
   for (const StepperKind k : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78, StepperKind::rodas})

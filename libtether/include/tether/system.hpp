@@ -61,6 +61,13 @@
 //   system_section passed explicitly) IntegratorSettings::max_step is bounded by it (the
 //   tether models' perigee passage: without it an L-stable method at rest stepped over whole
 //   orbits).
+// - reference_spectrum() -> const Eigen::VectorXcd& (HasReferenceSpectrum): the eigenvalues
+//   of ∂f/∂x at the system's reference state (the full model: the taut tether hanging along
+//   the local vertical). Its stiff damped modes bound an explicit method's step by stability,
+//   and DenseIntegrator caps max_step there (stability_step_limit, integrator.hpp) unless
+//   IntegratorSettings::stability_limit is off: the step the error control would otherwise
+//   find by rejecting one trial in four. Computed once per object (and its copies), and safe
+//   to call from several threads.
 // - check_state(x, t) -> std::string (HasStateCheck): called after every accepted step,
 //   not at trial stages; a non-empty message stops the integration with IntegrationError
 //   (the tether models: a node below 100 km, the floor of the atmosphere model). Without
@@ -134,6 +141,11 @@ concept HasSection = System<S> && requires(const S& s, const State& x, double t)
 template <class S>
 concept HasSectionStepLimit = HasSection<S> && requires(const S& s) {
   { s.section_step_limit() } -> std::convertible_to<double>;
+};
+
+template <class S>
+concept HasReferenceSpectrum = System<S> && requires(const S& s) {
+  { s.reference_spectrum() } -> std::convertible_to<const Eigen::VectorXcd&>;
 };
 
 // A system may declare states outside its domain of validity (for example an altitude

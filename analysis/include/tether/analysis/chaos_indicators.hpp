@@ -95,6 +95,12 @@ class MegnoSystem {
 
   Eigen::Index dimension() const { return m_ + 2; }
   const TangentSystem<S>& tangent() const { return tangent_; }
+  // The tangent flow's modes (MEGNO's two integrals add none that bound a step).
+  const Eigen::VectorXcd& reference_spectrum() const
+    requires HasReferenceSpectrum<S>
+  {
+    return tangent_.reference_spectrum();
+  }
 
   void operator()(const State& y, State& dydt, double t) const {
     dydt.resize(m_ + 2);

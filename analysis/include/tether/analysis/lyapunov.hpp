@@ -235,6 +235,12 @@ class PairSystem {
       dydt.segment(half * n_, n_) = f_;
     }
   }
+  // The two copies' modes are the system's, so is the step's stability bound (integrator.hpp).
+  const Eigen::VectorXcd& reference_spectrum() const
+    requires HasReferenceSpectrum<S>
+  {
+    return system_.reference_spectrum();
+  }
 
  private:
   S system_;

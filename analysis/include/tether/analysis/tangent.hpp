@@ -174,6 +174,12 @@ class TangentSystem {
   {
     return system_.section_step_limit();
   }
+  // Q' = J Q has J's modes in every column, so the step's stability bound is the system's.
+  const Eigen::VectorXcd& reference_spectrum() const
+    requires HasReferenceSpectrum<S>
+  {
+    return system_.reference_spectrum();
+  }
 
   // y from x and Q (n × k), and back; Q is stored transposed for HasTransposedJacobianProduct.
   static constexpr bool transposed = HasTransposedJacobianProduct<S>;

@@ -29,6 +29,8 @@
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <array>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -92,6 +94,12 @@ class FullModel {
   // far less than the factor 2 left to the π between zeros (system.hpp's HasSectionStepLimit).
   double section_step_limit() const { return p_.orbit.quarter_turn_time(); }
   std::string check_state(const State& x, double t) const;
+  // The eigenvalues of J at the reference state, initial_state(0, 0) at t = 0 (the taut tether
+  // hanging along the local vertical), whose stiffest modes, the tether's axial ones (−4 ± 12i
+  // at n = 20, −25 ± 19i at n = 50), bound an explicit step (HasReferenceSpectrum, system.hpp).
+  // A dense eigenvalue problem of size dimension(), solved at the first call and shared by
+  // the model's copies: 4 ms at n = 20, 0.03 s at n = 50, 0.2 s at n = 100 (AMD EPYC).
+  const Eigen::VectorXcd& reference_spectrum() const;
 
   // --- exact linearisation (full_model_jacobian.cpp) ----------------------------------
   // J = ∂f/∂x with every term of the RHS: point and J2 gravity gradients; the Kelvin-Voigt
@@ -265,12 +273,17 @@ class FullModel {
   double sub_distance_ = 0.0;
   Vec3 perigee_dir_, normal_dir_, quad_dir_;  // p̂, Ẑ, q̂ = Ẑ × p̂ of the initial orbit
   SparseMatrix pattern_;                      // jacobian_pattern(), built once
+  struct Spectrum {
+    std::once_flag computed;
+    Eigen::VectorXcd values;
+  };
+  std::shared_ptr<Spectrum> reference_spectrum_ = std::make_shared<Spectrum>();
   Eigen::VectorXi colour_;                    // per state component: its column's colour in J's compression
   Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
 };
 
 static_assert(System<FullModel> && HasSectionStepLimit<FullModel> && HasStateCheck<FullModel> &&
               HasJacobian<FullModel> && HasJacobianProduct<FullModel> && HasTransposedJacobianProduct<FullModel> &&
-              HasSwitches<FullModel> && HasShiftedSolver<FullModel>);
+              HasSwitches<FullModel> && HasShiftedSolver<FullModel> && HasReferenceSpectrum<FullModel>);
 
 }  // namespace tether

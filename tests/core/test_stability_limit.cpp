@@ -1,0 +1,119 @@
+// The stability limit of the explicit steppers (integrator.hpp, stability_step_limit): their
+// stability polynomials against the published ones and the order conditions, the bound
+// against fixed steps that decay or grow, and the capped step on a stiff damped mode.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "tether/integrator.hpp"
+
+using namespace tether;
+
+namespace {
+
+double factorial(int k) { return std::tgamma(k + 1.0); }
+
+// u'' + 8u' + 160u = cos(εt), ε = 1e-3: the eigenvalues −4 ± 12i of the full model's
+// stiffest axial mode at n = 20 (results/BENCHMARKS.md), declared as its reference spectrum.
+// After the transient the solution is the slow steady state u = Re[e^{iεt} / (160 − ε² + 8iε)],
+// which accuracy alone would step in seconds: the step is held by stability.
+struct StiffMode {
+  long* calls;
+  double forcing = 1.0;
+  Eigen::VectorXcd spectrum = (Eigen::VectorXcd(2) << std::complex<double>(-4.0, 12.0),
+                               std::complex<double>(-4.0, -12.0)).finished();
+  void operator()(const State& x, State& dxdt, double t) const {
+    ++*calls;
+    dxdt[0] = x[1];
+    dxdt[1] = forcing * std::cos(1e-3 * t) - 160.0 * x[0] - 8.0 * x[1];
+  }
+  Eigen::Index dimension() const { return 2; }
+  const Eigen::VectorXcd& reference_spectrum() const { return spectrum; }
+};
+static_assert(HasReferenceSpectrum<StiffMode>);
+
+// |x| after `steps` fixed steps h of the unforced mode from (1, 0), relative to the start.
+double growth(StepperKind kind, double h, int steps) {
+  long calls = 0;
+  const StiffMode mode{&calls, 0.0};
+  IntegratorSettings s;
+  s.stepper = kind;
+  s.rtol = 1e-2;
+  s.atol = 1e10;  // every trial accepted: the steps are max_step = h from the first one on
+  s.initial_step = s.max_step = h;
+  s.stability_limit = false;
+  State x0(2);
+  x0 << 1.0, 0.0;
+  const State x = integrate_observed(mode, x0, 0.0, steps * h, steps * h, s, [](double, const State&) { return true; });
+  return x.norm() / x0.norm();
+}
+
+}  // namespace
+
+TEST_CASE("the stability polynomials measured on the steppers are theirs", "[integrator][stability]") {
+  // dopri5: R(z) = Σ_{k<=5} z^k/k! + z^6/600 (Hairer, Nørsett & Wanner, Solving ODEs I,
+  // §II.5, and Hairer & Wanner II, §IV.2). dop853 and rkf78: an order-p method has
+  // c_k = 1/k! for k <= p, and R's degree is at most its number of stages (12 and 13).
+  const StabilityPolynomial& d5 = stability_polynomial(StepperKind::dopri5);
+  for (int k = 0; k <= 5; ++k) CHECK_THAT(d5[k], Catch::Matchers::WithinRel(1.0 / factorial(k), 1e-12));
+  CHECK_THAT(d5[6], Catch::Matchers::WithinRel(1.0 / 600.0, 1e-12));
+  for (int k = 7; k < 16; ++k) CHECK(std::abs(d5[k]) < 1e-14 / std::pow(4.0, k) * 1e3);
+  for (const auto& [kind, order, stages] : {std::tuple{StepperKind::dop853, 8, 12}, {StepperKind::rkf78, 8, 13}}) {
+    const StabilityPolynomial& c = stability_polynomial(kind);
+    INFO(to_string(kind));
+    for (int k = 0; k <= order; ++k) CHECK_THAT(c[k], Catch::Matchers::WithinRel(1.0 / factorial(k), 1e-10));
+    CHECK(std::abs(c[order + 1] - 1.0 / factorial(order + 1)) > 1e-3 / factorial(order + 1));  // order is exactly p
+    for (int k = stages + 1; k < 16; ++k) CHECK(std::abs(c[k]) < 1e-14 / std::pow(4.0, k) * 1e3);
+  }
+  CHECK_THROWS_AS(stability_polynomial(StepperKind::rodas), std::invalid_argument);
+}
+
+TEST_CASE("the stability bound separates decaying from growing fixed steps", "[integrator][stability]") {
+  // Oracle: the steppers themselves, 400 fixed steps of the unforced mode, 1% either side of
+  // the bound (|R| moves by about 0.3% a step there, so 400 steps decide by a factor >= 3).
+  long unused = 0;
+  const StiffMode mode{&unused};
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
+    const double bound = stability_step_limit(kind, mode.spectrum);
+    INFO(to_string(kind) << ": bound " << bound << " s");
+    CHECK(growth(kind, 0.99 * bound, 400) < 1.0);
+    CHECK(growth(kind, 1.01 * bound, 400) > 1.0);
+  }
+  // No damped mode, or an L-stable method: no bound.
+  const Eigen::VectorXcd undamped = (Eigen::VectorXcd(2) << std::complex<double>(0.0, 12.0), 0.5).finished();
+  CHECK(std::isinf(stability_step_limit(StepperKind::dopri5, undamped)));
+  CHECK(std::isinf(stability_step_limit(StepperKind::rodas, mode.spectrum)));
+}
+
+TEST_CASE("the stability limit removes the rejected trials of a stability-held step", "[integrator][stability]") {
+  // The forced mode over 2000 s at 1e-6, once with the limit and once without. With it: the
+  // steady state within atol/10 (the damped dynamics do not accumulate local errors), only the
+  // start's rejections (the step grows from initial_step through the transient: 4 of dopri5's
+  // 8240), and fewer RHS calls. Without it the steady state only within atol: riding the bound,
+  // the controller lets the stiff mode grow to its tolerance before it cuts the step (dop853:
+  // 2.3e-7 off).
+  const double t_end = 2000.0;
+  const double steady = (std::exp(std::complex<double>(0.0, 1e-3 * t_end)) / std::complex<double>(160.0 - 1e-6, 8e-3)).real();
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
+    WorkCounters work[2];
+    double end[2];
+    for (const bool limited : {false, true}) {
+      long calls = 0;
+      IntegratorSettings s;
+      s.stepper = kind;
+      s.rtol = s.atol = 1e-6;
+      s.stability_limit = limited;
+      const State x = integrate_observed(StiffMode{&calls}, State::Zero(2), 0.0, t_end, t_end, s,
+                                         [](double, const State&) { return true; }, &work[limited]);
+      end[limited] = x[0];
+    }
+    INFO(to_string(kind) << ": without the limit " << to_string(work[0]) << ", u(t_end) " << end[0] << "; with it "
+                         << to_string(work[1]) << ", u(t_end) " << end[1] << "; steady " << steady);
+    CHECK_THAT(end[0], Catch::Matchers::WithinAbs(steady, 1e-6));
+    CHECK_THAT(end[1], Catch::Matchers::WithinAbs(steady, 1e-7));
+    CHECK(work[0].rejected_steps > 0.1 * work[0].accepted_steps);
+    CHECK(work[1].rejected_steps < 1e-3 * work[1].accepted_steps);
+    CHECK(work[1].rhs_calls < work[0].rhs_calls);
+  }
+}
