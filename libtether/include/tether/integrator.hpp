@@ -6,7 +6,10 @@
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
 // computed by ErrorChecker below, for every stepper; a tangent flow's columns take atol
-// scaled by their norm (IntegratorSettings::tangent_offset).
+// scaled by their norm (IntegratorSettings::tangent_offset). On a system with stiff damped
+// modes (HasReferenceSpectrum: the full model) an explicit stepper's step is capped at 0.95 of
+// its stability bound on them (stability_limited), unless IntegratorSettings::stability_limit
+// is off.
 // Every integration counts its work (work_counters.hpp): DenseIntegrator::counters() and
 // integrate_observed's `work` argument.
 // A step failure, a non-finite state or an exhausted step budget (max_steps attempted steps
