@@ -7,6 +7,8 @@
 // with each segment's δd = δρ_j − δρ_{j−1} taken from the relative coordinates directly (not
 // as a difference of absolute ones, which would lose the tether's scale to M's 6.7e6 m).
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -215,8 +217,11 @@ FullModel::SparseMatrix FullModel::jacobian(const State& x, double) const {
 
 const Eigen::VectorXcd& FullModel::reference_spectrum() const {
   std::call_once(reference_spectrum_->computed, [this] {
-    const Matrix j = jacobian(initial_state(0.0, 0.0), 0.0);
-    reference_spectrum_->values = Eigen::EigenSolver<Matrix>(j, false).eigenvalues();
+    const Eigen::EigenSolver<Matrix> solver(Matrix(jacobian(initial_state(0.0, 0.0), 0.0)), false);
+    if (solver.info() != Eigen::Success)
+      throw std::runtime_error("the full model's reference spectrum: the eigenvalue iteration did not converge (n = " +
+                               std::to_string(p_.beads) + ")");
+    reference_spectrum_->values = solver.eigenvalues();
   });
   return reference_spectrum_->values;
 }

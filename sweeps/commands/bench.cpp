@@ -76,6 +76,11 @@ struct Counted {
     ++*calls;
     (*model)(x, dx, t);
   }
+  const Eigen::VectorXcd& reference_spectrum() const  // so that bench steps as simulate does
+    requires HasReferenceSpectrum<Model>
+  {
+    return model->reference_spectrum();
+  }
 };
 
 }  // namespace

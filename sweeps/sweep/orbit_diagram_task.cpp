@@ -141,6 +141,7 @@ std::optional<PointRecord> compute_point(const Case& base, const Grid& grid, std
     const Interruptible<Model> sys{&model};
     static_assert(HasSectionStepLimit<Interruptible<Model>>, "the scan's step limit must reach the integrator");
     static_assert(HasShiftedSolver<Interruptible<Model>> == HasShiftedSolver<Model>, "and rodas its solver of W");
+    static_assert(HasReferenceSpectrum<Interruptible<Model>> == HasReferenceSpectrum<Model>, "and the stability limit");
     State x0 = model.initial_state(c.initial.pitch, c.initial.pitch_rate);
     if (seed && !seed->empty())
       x0 = carry_over(model, x0, Eigen::Map<const State>(seed->data(), static_cast<Eigen::Index>(seed->size())));

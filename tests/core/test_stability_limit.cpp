@@ -6,7 +6,12 @@
 #include <complex>
 #include <limits>
 
+#include "tether/analysis/chaos_indicators.hpp"
+#include "tether/analysis/lyapunov.hpp"
+#include "tether/analysis/tangent.hpp"
 #include "tether/integrator.hpp"
+#include "tether/models/full_model.hpp"
+#include "tether/settings.hpp"
 
 using namespace tether;
 
@@ -32,8 +37,13 @@ struct StiffMode {
   const Eigen::VectorXcd& reference_spectrum() const { return spectrum; }
 };
 static_assert(HasReferenceSpectrum<StiffMode>);
+// The wrappers the analyses integrate the full model through keep its spectrum, and so the cap.
+static_assert(HasReferenceSpectrum<analysis::TangentSystem<FullModel>> &&
+              HasReferenceSpectrum<analysis::detail::PairSystem<FullModel>> &&
+              HasReferenceSpectrum<analysis::detail::MegnoSystem<FullModel>>);
 
-// |x| after `steps` fixed steps h of the unforced mode from (1, 0), relative to the start.
+// The mode's energy norm, sqrt(u'² + 160 u²), after `steps` fixed steps h of the unforced
+// mode from (1, 0), relative to the start.
 double growth(StepperKind kind, double h, int steps) {
   long calls = 0;
   const StiffMode mode{&calls, 0.0};
@@ -46,7 +56,8 @@ double growth(StepperKind kind, double h, int steps) {
   State x0(2);
   x0 << 1.0, 0.0;
   const State x = integrate_observed(mode, x0, 0.0, steps * h, steps * h, s, [](double, const State&) { return true; });
-  return x.norm() / x0.norm();
+  const auto energy = [](const State& y) { return std::hypot(y[1], std::sqrt(160.0) * y[0]); };
+  return energy(x) / energy(x0);
 }
 
 }  // namespace
@@ -70,15 +81,16 @@ TEST_CASE("the stability polynomials measured on the steppers are theirs", "[int
 }
 
 TEST_CASE("the stability bound separates decaying from growing fixed steps", "[integrator][stability]") {
-  // Oracle: the steppers themselves, 400 fixed steps of the unforced mode, 1% either side of
-  // the bound (|R| moves by about 0.3% a step there, so 400 steps decide by a factor >= 3).
+  // Oracle: the steppers themselves, 4000 fixed steps of the unforced mode, 0.1% either side
+  // of the bound. |R| moves by 0.6-1.5% there (dopri5 to rkf78; 6-15% for 1%), so 4000 steps
+  // decide by a factor of at least e^24 against the energy norm's factor of 12.6 at most.
   long unused = 0;
   const StiffMode mode{&unused};
   for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
     const double bound = stability_step_limit(kind, mode.spectrum);
     INFO(to_string(kind) << ": bound " << bound << " s");
-    CHECK(growth(kind, 0.99 * bound, 400) < 1.0);
-    CHECK(growth(kind, 1.01 * bound, 400) > 1.0);
+    CHECK(growth(kind, 0.999 * bound, 4000) < 1.0);
+    CHECK(growth(kind, 1.001 * bound, 4000) > 1.0);
   }
   // No damped mode, or an L-stable method: no bound.
   const Eigen::VectorXcd undamped = (Eigen::VectorXcd(2) << std::complex<double>(0.0, 12.0), 0.5).finished();
@@ -116,4 +128,43 @@ TEST_CASE("the stability limit removes the rejected trials of a stability-held s
     CHECK(work[1].rejected_steps < 1e-3 * work[1].accepted_steps);
     CHECK(work[1].rhs_calls < work[0].rhs_calls);
   }
+}
+
+TEST_CASE("the full model's stiff axial mode caps dopri5's step, and the rejections go", "[integrator][stability]") {
+  // Oracle for the spectrum: a Kelvin-Voigt mode (stiffness k, damping α_d k) has
+  // λ² + α_d ω² λ + ω² = 0, so Re λ = −(α_d/2)|λ|² for each underdamped axial mode; gravity
+  // gradients perturb ω² = 160 /s² by ~n² = 1e-6 /s². Then one orbit at the Fig. 14 case's
+  // 1e-5 with the limit and without: no rejection past the start with it, against about one
+  // per four accepted steps, and the same motion (S's offset from M within 10 atol: the tether's
+  // damped dynamics do not accumulate the local errors, measured 8e-8 m).
+  Case c;
+  set_case_value(c, "model.type", "full");
+  set_case_value(c, "orbit.eccentricity", "0.2");
+  const FullModel model = FullModel::from_case(c);
+  const Eigen::VectorXcd& spectrum = model.reference_spectrum();
+  Eigen::Index stiffest = 0;
+  spectrum.cwiseAbs().maxCoeff(&stiffest);
+  const std::complex<double> lambda = spectrum[stiffest];
+  INFO("stiffest mode " << lambda);
+  CHECK_THAT(lambda.real() / std::norm(lambda), Catch::Matchers::WithinRel(-model.parameters().damping / 2, 1e-4));
+  IntegratorSettings s = integrator_settings(c);
+  s.rtol = s.atol = 1e-5;
+  CHECK(stability_limited(model, s).max_step == stability_margin * stability_step_limit(StepperKind::dopri5, spectrum));
+  CHECK(stability_limited(model, s).max_step < 0.26);
+  WorkCounters work[2];
+  State end[2];
+  const State x0 = model.initial_state(0.020943951023931952, 0.0);
+  const double orbit = model.parameters().orbit.period();
+  for (const bool limited : {false, true}) {
+    s.stability_limit = limited;
+    end[limited] = integrate_observed(model, x0, 0.0, orbit, orbit, s, [](double, const State&) { return true; },
+                                      &work[limited]);
+  }
+  INFO("without the limit " << to_string(work[0]) << "; with it " << to_string(work[1]));
+  CHECK(work[0].rejected_steps > 0.15 * work[0].accepted_steps);
+  CHECK(work[1].rejected_steps < 1e-3 * work[1].accepted_steps);
+  const int s_node = model.node_count() - 1;
+  const double offset = (end[1].segment<3>(model.position_index(s_node)) - end[0].segment<3>(model.position_index(s_node))).norm();
+  INFO("S's offset from M differs by " << offset << " m");
+  CHECK(offset < 10 * s.atol);
 }

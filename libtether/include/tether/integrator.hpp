@@ -391,14 +391,14 @@ struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
 // y_{n+1} = R(hλ) y_n, R the method's stability polynomial, so a mode with Re λ < 0 decays
 // only while |R(hλ)| <= 1. Beyond the first h along hλ's ray where |R| exceeds 1 the error
 // control finds the bound by trial and error instead: on the full model's stiffest axial mode
-// (λ ≈ −4 ± 12i at n = 20, bound 0.256 s for dopri5) it rejects one trial step in four
-// (results/BENCHMARKS.md, "The stability limit").
+// (λ ≈ −4 ± 12i at n = 20, bound 0.256 s for dopri5) it rejected one trial per four accepted
+// steps (results/BENCHMARKS.md, "The stability limit").
 //
 // R is measured on the stepper itself, not copied from its tableau: one step h = 1 of the
 // real form of y' = zy, y' = [[a, −b], [b, a]] y with z = a + ib, from (1, 0) gives
 // (Re R(z), Im R(z)). Sixteen such steps on |z| = 4 and a discrete Fourier transform give
-// R's coefficients exactly up to rounding, the degree being the number of stages (dopri5 6,
-// dop853 12, rkf78 13) and so below 16.
+// R's coefficients exactly up to rounding, R's degree being at most the number of stages
+// (dopri5 7, dop853 12, rkf78 13) and so below 16.
 namespace detail {
 
 struct TestEquation {  // y' = zy in real form
@@ -451,10 +451,13 @@ inline const StabilityPolynomial& stability_polynomial(StepperKind kind) {
   return measured[kind == StepperKind::dopri5 ? 0 : kind == StepperKind::dop853 ? 1 : 2];
 }
 
-// The largest h for which every mode of `spectrum` with Re λ < 0 has |R(sλ)| <= 1 for all
+// The largest h for which every damped mode of `spectrum` has |R(sλ)| <= 1 for all
 // 0 < s <= h: along each ray, the first |z| where |R| exceeds 1, scanned in steps of 0.02 up
-// to 16 and refined by bisection, divided by |λ|. Infinite for rodas (L-stable) and for a
-// spectrum without damped modes (Re λ >= 0: growth the error control must follow, not a bound).
+// to 16 and refined by bisection, divided by |λ|. A mode counts as damped when
+// Re λ < −1e-8 |λ|: an eigensolver returns an undamped mode's zero real part as ±1e-16 |λ|,
+// and dopri5 (unstable on the imaginary axis beyond 0.997) would then bound the step by it or
+// not, by rounding. Undamped and growing modes are motion the error control follows, not a
+// bound. Infinite for rodas (L-stable) and for a spectrum without damped modes.
 inline double stability_step_limit(StepperKind kind, const Eigen::VectorXcd& spectrum) {
   double limit = std::numeric_limits<double>::infinity();
   if (kind == StepperKind::rodas) return limit;
@@ -466,7 +469,7 @@ inline double stability_step_limit(StepperKind kind, const Eigen::VectorXcd& spe
   };
   constexpr double scan = 0.02, reach = 16.0;
   for (const std::complex<double> lambda : spectrum) {
-    if (!(lambda.real() < 0.0)) continue;
+    if (!(lambda.real() < -1e-8 * std::abs(lambda))) continue;
     const std::complex<double> ray = lambda / std::abs(lambda);
     double inside = 0.0, outside = 0.0;
     for (double s = scan; s <= reach && outside == 0.0; s += scan) (amplification(s * ray) > 1.0 ? outside : inside) = s;
@@ -481,8 +484,8 @@ inline double stability_step_limit(StepperKind kind, const Eigen::VectorXcd& spe
 }
 
 // The fraction of the bound a step is capped at. At the bound itself a stiff mode is not
-// damped at all (|R| = 0.99 a step for the full model's axial mode above); at 0.95 of it
-// |R| = 0.73, a decay of 1.3 /s against the mode's physical 4 /s, for 5% more steps.
+// damped at all (|R| = 1); at 0.95 of it the full model's axial mode above has |R| = 0.74 a
+// step, a decay of 1.3 /s against its physical 4 /s, for 5% more steps.
 inline constexpr double stability_margin = 0.95;
 
 // The settings an integration of `system` runs with: max_step capped at stability_margin ×
@@ -493,7 +496,7 @@ IntegratorSettings stability_limited(const S& system, IntegratorSettings setting
   if constexpr (HasReferenceSpectrum<S>) {
     if (settings.stability_limit && settings.stepper != StepperKind::rodas) {
       const double limit = stability_margin * stability_step_limit(settings.stepper, system.reference_spectrum());
-      if (limit < max_step_or_inf(settings)) settings.max_step = limit;
+      if (limit > 0.0 && limit < max_step_or_inf(settings)) settings.max_step = limit;  // 0 would mean unbounded
     }
   }
   return settings;

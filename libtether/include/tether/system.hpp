@@ -66,8 +66,8 @@
 //   the local vertical). Its stiff damped modes bound an explicit method's step by stability,
 //   and DenseIntegrator caps max_step there (stability_step_limit, integrator.hpp) unless
 //   IntegratorSettings::stability_limit is off: the step the error control would otherwise
-//   find by rejecting one trial in four. Computed once per object (and its copies), and safe
-//   to call from several threads.
+//   find by trial (one rejection per four accepted steps on the full model). Computed once per
+//   object (and its copies), and safe to call from several threads.
 // - check_state(x, t) -> std::string (HasStateCheck): called after every accepted step,
 //   not at trial stages; a non-empty message stops the integration with IntegrationError
 //   (the tether models: a node below 100 km, the floor of the atmosphere model). Without

@@ -98,7 +98,8 @@ class FullModel {
   // hanging along the local vertical), whose stiffest modes, the tether's axial ones (−4 ± 12i
   // at n = 20, −25 ± 19i at n = 50), bound an explicit step (HasReferenceSpectrum, system.hpp).
   // A dense eigenvalue problem of size dimension(), solved at the first call and shared by
-  // the model's copies: 4 ms at n = 20, 0.03 s at n = 50, 0.2 s at n = 100 (AMD EPYC).
+  // the model's copies: 4 ms at n = 20, 0.03 s at n = 50, 0.2 s at n = 100 (AMD EPYC). Throws
+  // std::runtime_error if the eigenvalue iteration fails to converge.
   const Eigen::VectorXcd& reference_spectrum() const;
 
   // --- exact linearisation (full_model_jacobian.cpp) ----------------------------------
