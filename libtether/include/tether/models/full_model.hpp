@@ -278,6 +278,8 @@ class FullModel {
     std::once_flag computed;
     Eigen::VectorXcd values;
   };
+  // reference_spectrum(), filled at its first call; copies of the model share it, as they
+  // share its parameters.
   std::shared_ptr<Spectrum> reference_spectrum_ = std::make_shared<Spectrum>();
   Eigen::VectorXi colour_;                    // per state component: its column's colour in J's compression
   Matrix seed_;                               // n × colours: seed_(c, colour_[c]) = 1
