@@ -170,9 +170,10 @@ std::vector<KeySpec> build_keys() {
            "bifurcation and periodic orbits, holds it to a quarter turn of the true anomaly)",
            &C::integrator, &C::Integrator::max_step, 0, inf),
       choice("integrator", "stepper",
-             "Dormand-Prince 5(4) or 8(5,3), both with dense output; Fehlberg 7(8) (simulate and bench only); "
+             "Dormand-Prince 5(4) or 8(5,3), both with dense output; Niegemann-Diehl-Busch LSRK(13,4) with a "
+             "Hermite dense output, for the full model's stiff axial modes; Fehlberg 7(8) (simulate and bench only); "
              "the stiff Rosenbrock method RODAS with dense output (not lyapunov)",
-             &C::integrator, &C::Integrator::stepper, {"dopri5", "dop853", "rkf78", "rodas"}),
+             &C::integrator, &C::Integrator::stepper, {"dopri5", "dop853", "lsrk134", "rkf78", "rodas"}),
       integer("integrator", "max_steps", "step budget of one integration: more steps is a failed run, not a hang",
               &C::integrator, &C::Integrator::max_steps, 1, 2e9),
       real("integrator", "tangent_tolerance", "-",

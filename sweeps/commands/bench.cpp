@@ -2,7 +2,7 @@
 //   - ns per RHS evaluation of the full model (n from the case), ideal and with every
 //     perturbation on, and of the reduced model;
 //   - wall time and RHS count of the Fig. 4 two-orbit run at the case's tolerance;
-//   - the same run with each stepper (dopri5, dop853, rkf78), side by side in this process:
+//   - the same run with each stepper (dopri5, dop853, lsrk134, rkf78), side by side in this process:
 //     CPU time (median of five alternated runs) and RHS calls;
 //   - the tangent dynamics of the full model (exact J·V): ns per call with k = 2 and k = n
 //     tangent vectors, and their RHS calls over the Fig. 4 run against the flow's (the tangent
@@ -67,6 +67,19 @@ double ns_per_rhs(const Model& model, const State& x0, int calls = 20000) {
   }, calls);
 }
 
+// RHS calls of an accepted step with no rejection: Dormand-Prince 5(4) and LSRK(13,4) reuse f at
+// the step's end as the next step's first stage, DOP853 too (its dense-output stages aside).
+int rhs_calls_per_step(StepperKind kind) {
+  switch (kind) {
+    case StepperKind::dopri5: return 6;
+    case StepperKind::dop853: return 12;
+    case StepperKind::lsrk134: return 13;
+    case StepperKind::rkf78: return 13;
+    case StepperKind::rodas: return 7;
+  }
+  return 0;
+}
+
 template <class Model>
 struct Counted {
   const Model* model;
@@ -91,7 +104,7 @@ int bench(int argc, const char* const* argv) {
     std::cout << "tether bench [CASE.ini] [--key=value ...]\n"
                  "  Prints ns per RHS evaluation (full model ideal and with all perturbations, reduced model)\n"
                  "  and the wall time of the Fig. 4 two-orbit run (initial.pitch_rate = 5e-5 unless set), and\n"
-                 "  that run's CPU time and RHS calls with each stepper, dopri5, dop853 and rkf78, side by side.\n";
+                 "  that run's CPU time and RHS calls with each stepper, dopri5, dop853, lsrk134 and rkf78, side by side.\n";
     return 0;
   }
   Case c = cl.config;
@@ -137,7 +150,8 @@ int bench(int argc, const char* const* argv) {
     std::vector<double> cpu;
     long calls = 0;
   };
-  std::vector<StepperFigures> steppers = {{StepperKind::dopri5, {}}, {StepperKind::dop853, {}}, {StepperKind::rkf78, {}}};
+  std::vector<StepperFigures> steppers = {
+      {StepperKind::dopri5, {}}, {StepperKind::dop853, {}}, {StepperKind::lsrk134, {}}, {StepperKind::rkf78, {}}};
   for (int rep = 0; rep < 5; ++rep) {
     for (StepperFigures& f : steppers) {
       IntegratorSettings settings = integrator_settings(c);
@@ -205,6 +219,14 @@ int bench(int argc, const char* const* argv) {
   for (const auto& [name, t] : singles)
     std::printf("    %-16s alone:                %8.1f ns/call  (%.2fx ideal)\n", name, t, t / t_ideal);
   std::printf("  reduced model RHS:                  %8.1f ns/call\n", t_reduced);
+  // The explicit steppers' stability bounds on the full model's stiff axial modes, and the
+  // simulated time per RHS call at the bound: what a stability-held run costs.
+  std::printf("  stability bound on the full model's reference spectrum (s; s per RHS call at the bound):\n   ");
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rkf78}) {
+    const double bound = stability_step_limit(kind, ideal_model.reference_spectrum());
+    std::printf(" %s %.3f (%.4f)", to_string(kind), bound, bound / rhs_calls_per_step(kind));
+  }
+  std::printf("\n");
   std::printf("  Fig. 4 run, %.0f s simulated:       %8.3f s wall, %ld RHS calls (%.1f ns/call incl. stepper)\n",
               c.output.duration, median(walls), calls, median(walls) / static_cast<double>(calls) * 1e9);
   const double dopri5_cpu = median(steppers.front().cpu);

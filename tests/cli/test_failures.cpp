@@ -224,7 +224,7 @@ TEST_CASE("a stepper a command cannot honour is refused with exit 2, and nothing
     INFO(model << " model: " << r.output);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Contains("integrator.stepper = rodas is not allowed for tether lyapunov: expected one of "
-                                  "dopri5 | dop853 (rodas needs the Jacobian of the system integrated"));
+                                  "dopri5 | dop853 | lsrk134 (rodas needs the Jacobian of the system integrated"));
     CHECK(fs::is_empty(dir));
   }
   // The commands that step onto their output times, simulate and bench, honour rkf78; every

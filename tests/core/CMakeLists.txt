@@ -6,6 +6,7 @@ tether_test_suite(test_core
   test_full_model_jacobian.cpp
   test_integrator.cpp
   test_kepler.cpp
+  test_lsrk134.cpp
   test_reduced_model.cpp
   test_rosenbrock.cpp
   test_stability_limit.cpp

@@ -94,13 +94,13 @@ TEST_CASE("Fig. 4 periods are converged in the tolerance", "[full][convergence]"
 }
 
 TEST_CASE("Fig. 4 periods agree between the steppers", "[full][convergence]") {
-  // Second and third methods: RKF78 stepping onto each output time, and DOP853's 7th-order
-  // dense output, against Dormand-Prince 5(4)'s dense output. At rtol = atol = 1e-10 the
+  // Second to fourth methods: RKF78 stepping onto each output time, DOP853's 7th-order dense
+  // output and LSRK(13,4)'s Hermite one, against Dormand-Prince 5(4)'s dense output. At rtol = atol = 1e-10 the
   // trajectories differ by ~1e-9 m in x (measured), so a period found from zero crossings of
   // 1 s samples moves by far less than 1e-5 of itself unless a stepper or its interpolant is
   // wrong: 1e-5 is the bound, ten times tighter than the tolerance-convergence test's.
   const Periods a = fig4_periods(1e-10, "dopri5");
-  for (const char* other : {"rkf78", "dop853"}) {
+  for (const char* other : {"rkf78", "dop853", "lsrk134"}) {
     const Periods b = fig4_periods(1e-10, other);
     INFO(other << ": lateral " << b.lateral << " s against " << a.lateral << ", longitudinal " << b.longitudinal
                << " s against " << a.longitudinal);

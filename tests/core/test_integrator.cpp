@@ -213,7 +213,7 @@ TEST_CASE("DenseIntegrator runs the stepper it is given, and refuses one without
   // Oracle: the exact orbit. Both dense steppers end within 100 tol of it after one orbit;
   // rkf78 has no dense output and is refused with the words that are allowed.
   const double T = kepler_orbit().period();
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134}) {
     IntegratorSettings s;
     s.rtol = s.atol = 1e-10;
     s.stepper = kind;
@@ -228,7 +228,7 @@ TEST_CASE("DenseIntegrator runs the stepper it is given, and refuses one without
   IntegratorSettings rkf;
   rkf.stepper = StepperKind::rkf78;
   CHECK_THROWS_WITH(DenseIntegrator<Kepler2D>(Kepler2D{}, rkf),
-                    "integrator.stepper = rkf78 has no dense output: expected one of dopri5 | dop853 | rodas");
+                    "integrator.stepper = rkf78 has no dense output: expected one of dopri5 | dop853 | lsrk134 | rodas");
   CHECK(has_dense_output<Kepler2D>(StepperKind::dop853));
   CHECK_FALSE(has_dense_output<Kepler2D>(StepperKind::rkf78));
 }
@@ -285,7 +285,7 @@ TEST_CASE("an exhausted step budget stops every stepper with a clear failure, no
   IntegratorSettings s;
   s.max_step = 1e-3;
   s.max_steps = 500;
-  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rkf78}) {
     s.stepper = stepper;
     try {
       integrate_observed(Kepler2D{}, kepler_start(), 0.0, 10.0, 1.0, s, [](double, const State&) { return true; });
@@ -295,7 +295,7 @@ TEST_CASE("an exhausted step budget stops every stepper with a clear failure, no
       CHECK(e.time() == Approx(0.5).margin(0.01));
     }
   }
-  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134}) {
     s.stepper = stepper;
     DenseIntegrator<Kepler2D> dense(Kepler2D{}, s);
     dense.initialize(kepler_start(), 0.0);
@@ -325,7 +325,7 @@ TEST_CASE("steps that stay below the spacing of doubles at t stop with a clear f
   s.initial_step = 1e-4;
   s.max_steps = 100000;  // without the check: "step budget exhausted", soon
   const double t0 = 1e12;
-  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134}) {
     s.stepper = stepper;
     DenseIntegrator<Relay> dense(Relay{}, s);
     dense.initialize(State::Constant(1, 1e-3), t0);
@@ -559,7 +559,7 @@ TEST_CASE("PI step control needs fewer RHS calls than Odeint's where the step is
 TEST_CASE("a restarted DenseIntegrator steps exactly as a new one", "[integrator]") {
   // Oracle: a fresh integrator from the same state. initialize must also reset the step
   // controller's memory (its last error and rejection), which 50 earlier steps have set.
-  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853}) {
+  for (const StepperKind stepper : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134}) {
     IntegratorSettings s;
     s.rtol = s.atol = 1e-8;
     s.stepper = stepper;

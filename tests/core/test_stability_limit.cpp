@@ -64,29 +64,39 @@ double growth(StepperKind kind, double h, int steps) {
 
 TEST_CASE("the stability polynomials measured on the steppers are theirs", "[integrator][stability]") {
   // dopri5: R(z) = Σ_{k<=5} z^k/k! + z^6/600 (Hairer, Nørsett & Wanner, Solving ODEs I,
-  // §II.5, and Hairer & Wanner II, §IV.2). dop853 and rkf78: an order-p method has
-  // c_k = 1/k! for k <= p, and R's degree is at most its number of stages (12 and 13).
+  // §II.5, and Hairer & Wanner II, §IV.2). dop853, lsrk134 and rkf78: an order-p method has
+  // c_k = 1/k! for k <= p, and R's degree is at most its number of stages (12, 13 and 13).
+  // lsrk134 beyond its order: R(z) = 1 + z bᵀ(I − zA)⁻¹ 1, so c_k = bᵀ A^(k−1) 1 on the
+  // tableau its 2N coefficients define (lsrk134.hpp), a second route to the same polynomial.
   const StabilityPolynomial& d5 = stability_polynomial(StepperKind::dopri5);
   for (int k = 0; k <= 5; ++k) CHECK_THAT(d5[k], Catch::Matchers::WithinRel(1.0 / factorial(k), 1e-12));
   CHECK_THAT(d5[6], Catch::Matchers::WithinRel(1.0 / 600.0, 1e-12));
   for (int k = 7; k < 16; ++k) CHECK(std::abs(d5[k]) < 1e-14 / std::pow(4.0, k) * 1e3);
-  for (const auto& [kind, order, stages] : {std::tuple{StepperKind::dop853, 8, 12}, {StepperKind::rkf78, 8, 13}}) {
+  for (const auto& [kind, order, stages] :
+       {std::tuple{StepperKind::dop853, 8, 12}, {StepperKind::lsrk134, 4, 13}, {StepperKind::rkf78, 8, 13}}) {
     const StabilityPolynomial& c = stability_polynomial(kind);
     INFO(to_string(kind));
     for (int k = 0; k <= order; ++k) CHECK_THAT(c[k], Catch::Matchers::WithinRel(1.0 / factorial(k), 1e-10));
     CHECK(std::abs(c[order + 1] - 1.0 / factorial(order + 1)) > 1e-3 / factorial(order + 1));  // order is exactly p
     for (int k = stages + 1; k < 16; ++k) CHECK(std::abs(c[k]) < 1e-14 / std::pow(4.0, k) * 1e3);
   }
+  const Lsrk134Tableau& t = Lsrk134Tableau::get();
+  Eigen::VectorXd power = Eigen::VectorXd::Ones(13);  // A^(k−1) 1
+  const StabilityPolynomial& ls = stability_polynomial(StepperKind::lsrk134);
+  for (int k = 1; k <= 13; ++k, power = t.a * power) {
+    INFO("lsrk134, k = " << k);
+    CHECK_THAT(ls[k], Catch::Matchers::WithinAbs(t.b.dot(power), 1e-14 * std::pow(0.25, k) * 1e3));
+  }
   CHECK_THROWS_AS(stability_polynomial(StepperKind::rodas), std::invalid_argument);
 }
 
 TEST_CASE("the stability bound separates decaying from growing fixed steps", "[integrator][stability]") {
   // Oracle: the steppers themselves, 4000 fixed steps of the unforced mode, 0.1% either side
-  // of the bound. |R| moves by 0.6-1.5% there (dopri5 to rkf78; 6-15% for 1%), so 4000 steps
+  // of the bound. |R| moves by 0.6-1.6% there (dopri5 to lsrk134; 6-18% for 1%), so 4000 steps
   // decide by a factor of at least e^24 against the energy norm's factor of 12.6 at most.
   long unused = 0;
   const StiffMode mode{&unused};
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rkf78}) {
     const double bound = stability_step_limit(kind, mode.spectrum);
     INFO(to_string(kind) << ": bound " << bound << " s");
     CHECK(growth(kind, 0.999 * bound, 4000) < 1.0);
@@ -107,7 +117,7 @@ TEST_CASE("the stability limit removes the rejected trials of a stability-held s
   // 2.3e-7 off).
   const double t_end = 2000.0;
   const double steady = (std::exp(std::complex<double>(0.0, 1e-3 * t_end)) / std::complex<double>(160.0 - 1e-6, 8e-3)).real();
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rkf78}) {
     WorkCounters work[2];
     double end[2];
     for (const bool limited : {false, true}) {

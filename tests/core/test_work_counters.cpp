@@ -50,12 +50,14 @@ IntegratorSettings settings_for(StepperKind kind, double initial_step) {
 // RHS calls of a run of a accepted and r rejected trial steps from one initialize(), of which
 // `interpolated` steps were read by the dense output, from the method's tableau: Dormand-Prince
 // 5(4) is FSAL, 1 + 6 per trial; DOP853 1 + 11 per trial + 1 per accepted step (stage 13) + 3
-// per interpolated step (its dense output's stages); RODAS f and ∂f/∂t (one forward
+// per interpolated step (its dense output's stages); LSRK(13,4) 1 + 12 per trial + 1 per
+// accepted step (f at the new point); RODAS f and ∂f/∂t (one forward
 // difference) at each step's start, kept across rejections, and 5 stages per trial.
 std::int64_t expected_rhs_calls(StepperKind kind, std::int64_t a, std::int64_t r, std::int64_t interpolated = 0) {
   switch (kind) {
     case StepperKind::dopri5: return 1 + 6 * (a + r);
     case StepperKind::dop853: return 1 + 11 * (a + r) + a + 3 * interpolated;
+    case StepperKind::lsrk134: return 1 + 12 * (a + r) + a;
     case StepperKind::rodas: return 2 * a + 5 * (a + r);
     case StepperKind::rkf78: return 13 * (a + r);  // not FSAL: f at the start of every trial
   }
@@ -66,7 +68,7 @@ std::int64_t expected_rhs_calls(StepperKind kind, std::int64_t a, std::int64_t r
 
 TEST_CASE("DenseIntegrator counts RHS calls, steps and rejections exactly, for every dense stepper",
           "[integrator][work]") {
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rodas}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rodas}) {
     for (const double initial_step : {1e-3, 20.0}) {  // 20: far too large, the first trials fail
       INFO(to_string(kind) << ", initial step " << initial_step);
       std::int64_t calls = 0, jacobians = 0;
@@ -112,7 +114,7 @@ TEST_CASE("a trial step cut to max_step before any stage is not a rejection", "[
 }
 
 TEST_CASE("a DenseIntegrator's counters add up over restarts", "[integrator][work]") {
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rodas}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rodas}) {
     INFO(to_string(kind));
     std::int64_t calls = 0, jacobians = 0;
     DenseIntegrator<CountedOscillator> integrator(CountedOscillator{&calls, &jacobians}, settings_for(kind, 20.0));
@@ -130,7 +132,7 @@ TEST_CASE("a DenseIntegrator's counters add up over restarts", "[integrator][wor
 }
 
 TEST_CASE("integrate_observed reports its work, also when the run fails", "[integrator][work]") {
-  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rodas, StepperKind::rkf78}) {
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rodas, StepperKind::rkf78}) {
     INFO(to_string(kind));
     std::int64_t calls = 0, jacobians = 0;
     WorkCounters w;

@@ -1,8 +1,10 @@
 #pragma once
 // Integration driver over any tether::System: adaptive Dormand-Prince 5(4) with dense output
 // (the default) or Runge-Kutta-Fehlberg 7(8), both from Boost.Odeint, or Dormand-Prince
-// 8(5,3) with its 7th-order dense output (dop853.hpp); and, for a system with a Jacobian, the
-// L-stable Rosenbrock method RODAS with dense output (rosenbrock.hpp), for stiff problems.
+// 8(5,3) with its 7th-order dense output (dop853.hpp); Niegemann-Diehl-Busch LSRK(13,4), whose
+// stability region suits the full model's axial modes, with a Hermite dense output
+// (lsrk134.hpp); and, for a system with a Jacobian, the L-stable Rosenbrock method RODAS with
+// dense output (rosenbrock.hpp), for stiff problems.
 //
 // Error control is Odeint's per component, |err_i| <= atol + rtol (|x_i| + |dt| |dx_i/dt|),
 // computed by ErrorChecker below, for every stepper; a tangent flow's columns take atol
@@ -34,19 +36,21 @@
 #include <vector>
 
 #include "tether/dop853.hpp"
+#include "tether/lsrk134.hpp"
 #include "tether/rosenbrock.hpp"
 #include "tether/system.hpp"
 #include "tether/work_counters.hpp"
 
 namespace tether {
 
-enum class StepperKind { dopri5, dop853, rkf78, rodas };
+enum class StepperKind { dopri5, dop853, lsrk134, rkf78, rodas };
 
 // The case key's word for a stepper (integrator.stepper).
 inline const char* to_string(StepperKind k) {
   switch (k) {
     case StepperKind::dopri5: return "dopri5";
     case StepperKind::dop853: return "dop853";
+    case StepperKind::lsrk134: return "lsrk134";
     case StepperKind::rkf78: return "rkf78";
     case StepperKind::rodas: return "rodas";
   }
@@ -378,6 +382,14 @@ struct DenseDop853 : Dop853Dense<ErrorChecker, PiStepAdjuster> {
   }
 };
 
+struct DenseLsrk134 : Lsrk134Dense<ErrorChecker, PiStepAdjuster> {
+  using Lsrk134Dense::Lsrk134Dense;
+  static constexpr StepperKind kind = StepperKind::lsrk134;
+  static DenseLsrk134 make(const IntegratorSettings& s) {
+    return DenseLsrk134(ErrorChecker(s), PiStepAdjuster(max_step_or_inf(s)));
+  }
+};
+
 template <HasRosenbrockJacobian S>
 struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
   using Rodas<S, ErrorChecker, PiStepAdjuster>::Rodas;
@@ -398,7 +410,7 @@ struct DenseRodas : Rodas<S, ErrorChecker, PiStepAdjuster> {
 // real form of y' = zy, y' = [[a, −b], [b, a]] y with z = a + ib, from (1, 0) gives
 // (Re R(z), Im R(z)). Sixteen such steps on |z| = 4 and a discrete Fourier transform give
 // R's coefficients exactly up to rounding, R's degree being at most the number of stages
-// (dopri5 7, dop853 12, rkf78 13) and so below 16.
+// (dopri5 7, dop853 12, lsrk134 13, rkf78 13) and so below 16.
 namespace detail {
 
 struct TestEquation {  // y' = zy in real form
@@ -416,18 +428,19 @@ inline std::complex<double> one_step_amplification(StepperKind kind, std::comple
   y << 1.0, 0.0;
   if (kind == StepperKind::dopri5) Dopri5().do_step(system, y, 0.0, 1.0);
   if (kind == StepperKind::rkf78) Rkf78().do_step(system, y, 0.0, 1.0);
-  if (kind == StepperKind::dop853) {  // one fixed step: no error test can fail, max_step = 1
-    DenseDop853 stepper(ErrorChecker(1e300, 0.0), PiStepAdjuster(1.0));
+  const auto fixed_step = [&](auto stepper) {  // one step: no error test can fail, max_step = 1
     stepper.initialize(y, 0.0, 1.0);
     stepper.do_step(system);
     y = stepper.current_state();
-  }
+  };
+  if (kind == StepperKind::dop853) fixed_step(DenseDop853(ErrorChecker(1e300, 0.0), PiStepAdjuster(1.0)));
+  if (kind == StepperKind::lsrk134) fixed_step(DenseLsrk134(ErrorChecker(1e300, 0.0), PiStepAdjuster(1.0)));
   return {y[0], y[1]};
 }
 
 }  // namespace detail
 
-// R's coefficients, R(z) = Σ_k c_k z^k, of dopri5, dop853 or rkf78 (measured once per stepper).
+// R's coefficients, R(z) = Σ_k c_k z^k, of an explicit stepper (measured once per stepper).
 using StabilityPolynomial = std::array<double, 16>;
 inline StabilityPolynomial measure_stability_polynomial(StepperKind kind) {
   constexpr int points = 16;
@@ -444,11 +457,11 @@ inline StabilityPolynomial measure_stability_polynomial(StepperKind kind) {
   return c;
 }
 inline const StabilityPolynomial& stability_polynomial(StepperKind kind) {
-  static const std::array<StabilityPolynomial, 3> measured = {measure_stability_polynomial(StepperKind::dopri5),
-                                                              measure_stability_polynomial(StepperKind::dop853),
-                                                              measure_stability_polynomial(StepperKind::rkf78)};
+  static const std::array<StabilityPolynomial, 4> measured = {
+      measure_stability_polynomial(StepperKind::dopri5), measure_stability_polynomial(StepperKind::dop853),
+      measure_stability_polynomial(StepperKind::lsrk134), measure_stability_polynomial(StepperKind::rkf78)};
   if (kind == StepperKind::rodas) throw std::invalid_argument("rodas is implicit: it has no stability polynomial");
-  return measured[kind == StepperKind::dopri5 ? 0 : kind == StepperKind::dop853 ? 1 : 2];
+  return measured[static_cast<std::size_t>(kind)];  // the enum's order above
 }
 
 // The largest h for which every damped mode of `spectrum` has |R(sλ)| <= 1 for all
@@ -506,11 +519,11 @@ IntegratorSettings stability_limited(const S& system, IntegratorSettings setting
 // needs the system's Jacobian, so it is listed for the systems that have one.
 template <System S>
 struct DenseStepperList {
-  using type = std::variant<DenseDopri5, DenseDop853>;
+  using type = std::variant<DenseDopri5, DenseDop853, DenseLsrk134>;
 };
 template <HasRosenbrockJacobian S>
 struct DenseStepperList<S> {
-  using type = std::variant<DenseDopri5, DenseDop853, DenseRodas<S>>;
+  using type = std::variant<DenseDopri5, DenseDop853, DenseLsrk134, DenseRodas<S>>;
 };
 template <System S>
 using DenseSteppers = typename DenseStepperList<S>::type;
@@ -552,7 +565,7 @@ Variant make_alternative(const IntegratorSettings& s) {
 
 }  // namespace detail
 
-// Whether DenseIntegrator<S> runs `kind`, and the words of those it runs ("dopri5 | dop853",
+// Whether DenseIntegrator<S> runs `kind`, and the words of those it runs ("dopri5 | dop853 | lsrk134",
 // and "| rodas" for a system with a Jacobian).
 template <System S>
 bool has_dense_output(StepperKind kind) {

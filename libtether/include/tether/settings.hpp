@@ -14,7 +14,8 @@ inline IntegratorSettings integrator_settings(const Case& c) {
   s.stability_limit = c.integrator.stability_limit;
   s.tangent_tolerance = c.integrator.tangent_tolerance;
   // The words are those case.cpp accepts for integrator.stepper.
-  for (const StepperKind k : {StepperKind::dopri5, StepperKind::dop853, StepperKind::rkf78, StepperKind::rodas})
+  for (const StepperKind k :
+       {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134, StepperKind::rkf78, StepperKind::rodas})
     if (c.integrator.stepper == to_string(k)) s.stepper = k;
   return s;
 }
