@@ -20,6 +20,8 @@ namespace {
 
 using testing::Kepler2D;
 using testing::kepler_orbit;
+using testing::log_log_slope;
+using testing::RecordingAdjuster;
 State kepler_start() { return testing::kepler_state(0.0); }
 
 // Position error after 0.37 of an e = 0.3 orbit (an end point with no symmetry to hide
@@ -36,48 +38,21 @@ double fixed_step_error(int n, double& h) {
   return std::hypot(s[0] - end.position.x(), s[1] - end.position.y());
 }
 
-// Least-squares slope of log(error) against log(h).
+// The measured order: the slope of log(error) against log(h) over these step counts.
 template <class Stepper>
 double measured_order(const std::vector<int>& step_counts) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::vector<std::pair<double, double>> points;
   for (int n : step_counts) {
     double h = 0.0;
-    const double y = std::log(fixed_step_error<Stepper>(n, h)), x = std::log(h);
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
+    const double error = fixed_step_error<Stepper>(n, h);
+    points.emplace_back(h, error);
   }
-  const double n = static_cast<double>(step_counts.size());
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
-// Least-squares slope of log(y) against log(x).
-double log_log_slope(const std::vector<std::pair<double, double>>& points) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  for (const auto& [px, py] : points) {
-    const double x = std::log(px), y = std::log(py);
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
-  }
-  const double n = static_cast<double>(points.size());
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return log_log_slope(points);
 }
 
 // DOP853 held at the fixed step h: tolerances so loose that every step is accepted, and a
 // step limit of h that the controller's growth reaches from the first step on.
 DenseDop853 fixed_step_dop853(double h) { return DenseDop853(ErrorChecker(1e10, 0.0), PiStepAdjuster(h)); }
-
-// The exact Kepler2D state at time t from kepler_start().
-State kepler_exact(double t) {
-  const auto orbit = kepler_orbit();
-  const auto at = orbit.state(orbit.true_anomaly_at(t, 0.0));
-  State s(4);
-  s << at.position.x(), at.position.y(), at.velocity.x(), at.velocity.y();
-  return s;
-}
 
 }  // namespace
 
@@ -98,48 +73,17 @@ TEST_CASE("Runge-Kutta-Fehlberg 7(8) has global order 8", "[integrator][converge
 TEST_CASE("Dormand-Prince 8(5,3) has global order 8", "[integrator][convergence]") {
   // As for RKF78: 0.37 of the e = 0.3 orbit in n fixed steps. These step counts keep the
   // error between 9e-7 and 5e-12 (measured), above round-off (1e-15).
-  const double T = 0.37 * kepler_orbit().period();
-  std::vector<std::pair<double, double>> points;
-  for (const int n : {6, 9, 13, 19, 27}) {
-    DenseDop853 stepper = fixed_step_dop853(T / n);
-    stepper.initialize(kepler_start(), 0.0, T / n);
-    for (int k = 0; k < n; ++k) stepper.do_step(Kepler2D{});
-    REQUIRE(stepper.current_time() == Approx(T).epsilon(1e-14));
-    const State end = kepler_exact(stepper.current_time());
-    const double error = std::hypot(stepper.current_state()[0] - end[0], stepper.current_state()[1] - end[1]);
-    INFO(n << " steps: error " << error);
-    points.emplace_back(T / n, error);
-  }
-  const double order = log_log_slope(points);
+  const double order = testing::fixed_step_order(fixed_step_dop853, {6, 9, 13, 19, 27});
   INFO("measured order " << order);
   CHECK(std::abs(order - 8.0) < 0.3);
 }
 
 TEST_CASE("DOP853's dense output has order 7", "[integrator][convergence]") {
-  // One step of size h from perigee, read at t = θh inside it: an order-7 continuous
-  // extension is off by O(h^8) there (one power above its order, like any local error),
-  // while the step's own end point is off by O(h^9), so the interpolant's error shows alone.
-  // These steps keep the error between 2e-8 and 2e-12 (measured), above round-off (1e-15).
+  // An order-7 continuous extension, off by O(h^8) inside a step, whose end point is off by
+  // O(h^9) (testing::dense_output_order). These steps keep the error between 2e-8 and 2e-12
+  // (measured), above round-off (1e-15).
   for (const double theta : {0.37, 0.71}) {
-    std::vector<std::pair<double, double>> points;
-    for (const double h : {0.4, 0.28, 0.2, 0.14}) {
-      DenseDop853 stepper = fixed_step_dop853(h);
-      stepper.initialize(kepler_start(), 0.0, h);
-      stepper.do_step(Kepler2D{});
-      REQUIRE(stepper.current_time() == h);
-      State x(4);
-      stepper.calc_state(theta * h, x);
-      const State exact = kepler_exact(theta * h);
-      const double error = std::hypot(x[0] - exact[0], x[1] - exact[1]);
-      INFO("h = " << h << ": error " << error);
-      points.emplace_back(h, error);
-      // The interpolant meets the step's ends (a C1 extension): to round-off at the end.
-      stepper.calc_state(h, x);
-      CHECK((x - stepper.current_state()).norm() < 1e-15);
-      stepper.calc_state(0.0, x);
-      CHECK(x == stepper.previous_state());
-    }
-    const double order = log_log_slope(points) - 1.0;
+    const double order = testing::dense_output_order(fixed_step_dop853, {0.4, 0.28, 0.2, 0.14}, theta);
     INFO("θ = " << theta << ": measured order " << order);
     CHECK(std::abs(order - 7.0) < 0.3);
   }
@@ -184,20 +128,10 @@ TEST_CASE("DOP853's error estimate has order 8", "[integrator][convergence]") {
   // wrong weight in e5 or e3 changes its power of h. Read through the step adjuster, which
   // sees each accepted step's estimate; here it keeps the step fixed. One step from perigee;
   // the estimates span 2e-8 to 3e-13, far above round-off (the stages' sums ~1e-16).
-  struct Recording {
-    double* error;
-    double decrease_step(double dt, double, int) { return dt; }
-    double increase_step(double dt, double e, int) {
-      *error = e;
-      return dt;
-    }
-    bool check_step_size_limit(double) { return true; }
-    double get_max_dt() const { return 0.0; }
-  };
   std::vector<std::pair<double, double>> points;
   for (const double h : {0.4, 0.28, 0.2, 0.14, 0.1}) {
     double error = 0.0;
-    Dop853Dense<ErrorChecker, Recording> stepper(ErrorChecker(1.0, 0.0), Recording{&error});
+    Dop853Dense<ErrorChecker, RecordingAdjuster> stepper(ErrorChecker(1.0, 0.0), RecordingAdjuster{&error});
     stepper.initialize(kepler_start(), 0.0, h);
     stepper.do_step(Kepler2D{});
     INFO("h = " << h << ": estimate " << error);
@@ -210,7 +144,7 @@ TEST_CASE("DOP853's error estimate has order 8", "[integrator][convergence]") {
 }
 
 TEST_CASE("DenseIntegrator runs the stepper it is given, and refuses one without dense output", "[integrator]") {
-  // Oracle: the exact orbit. Both dense steppers end within 100 tol of it after one orbit;
+  // Oracle: the exact orbit. Each dense stepper ends within 100 tol of it after one orbit;
   // rkf78 has no dense output and is refused with the words that are allowed.
   const double T = kepler_orbit().period();
   for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853, StepperKind::lsrk134}) {

@@ -30,10 +30,8 @@
 // scale so that rtol and atol mean the same for every stepper of the project.
 //
 // Step control: the step adjuster (tether::PiStepAdjuster: Gustafsson's PI control) with
-// q = 8, the order of err above, exactly as controlled_runge_kutta drives it: a trial step
-// beyond the adjuster's limit is cut to it without being computed, a rejected step calls
-// decrease_step(h, err, q − 1), an accepted one increase_step(h, err, q), and 500 failed
-// trials in one step throw odeint::step_adjustment_error. Hairer's stiffness detector is not
+// q = 8, the order of err above, exactly as controlled_runge_kutta drives it
+// (embedded_stepper.hpp): an accepted step calls increase_step(h, err, q). Hairer's stiffness detector is not
 // implemented (a stiff problem shows here as a step held small, as with dopri5).
 //
 // Cost: 11 RHS calls per trial step (stages 2-12) and one more on acceptance (stage 13, the
@@ -55,6 +53,7 @@
 #include <functional>
 #include <utility>
 
+#include "tether/embedded_stepper.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
@@ -149,37 +148,28 @@ inline constexpr double d71 = -0.25693933462703749003312586129e+02, d76 = -0.154
                         d715 = -0.39177261675615439165231486172e+02, d716 = -0.14972683625798562581422125276e+03;
 }  // namespace dop853_coefficients
 
-// The dense-output DOP853 stepper. ErrorCheck and StepAdjust are those of
-// odeint::controlled_runge_kutta (error(algebra, x, dxdt, x_err, dt); decrease_step,
-// increase_step, check_step_size_limit, get_max_dt); the project uses ErrorChecker and
-// PiStepAdjuster (integrator.hpp).
+// The dense-output DOP853 stepper (ErrorCheck and StepAdjust: embedded_stepper.hpp).
 template <class ErrorCheck, class StepAdjust>
-class Dop853Dense {
+class Dop853Dense : public EmbeddedStepper<ErrorCheck, StepAdjust> {
+  using Base = EmbeddedStepper<ErrorCheck, StepAdjust>;
+  using Base::adjuster_, Base::checker_, Base::dt_, Base::t_, Base::t_old_, Base::x_, Base::x_old_;
+
  public:
-  using state_type = State;
-  using deriv_type = State;
-  using value_type = double;
-  using time_type = double;
-  using stepper_category = boost::numeric::odeint::dense_output_stepper_tag;
   static constexpr unsigned short order_value = 8;        // of the solution
   static constexpr unsigned short stepper_order_value = 8;
   static constexpr unsigned short error_order_value = 7;  // err ~ h^8: the adjuster's q − 1
   static constexpr unsigned short dense_order_value = 7;  // of the continuous extension
 
-  Dop853Dense(const ErrorCheck& checker, const StepAdjust& adjuster) : checker_(checker), adjuster_(adjuster) {}
+  using Base::Base;
 
   // Sizes every buffer to x0 (the only allocations), and takes dt0 as the first trial step.
   void initialize(const State& x0, double t0, double dt0) {
     const Eigen::Index n = x0.size();
-    x_ = x0;
-    x_old_.resize(n);
+    this->start(x0, t0, dt0);
     y_.resize(n);
     err_.resize(n);
     for (State& k : k_) k.resize(n);
     for (State& r : r_) r.resize(n);
-    t_ = t_old_ = t0;
-    dt_ = dt0;
-    derivative_ready_ = false;
     dense_ready_ = true;  // no step yet: nothing to complete from stale stages
   }
 
@@ -188,13 +178,7 @@ class Dop853Dense {
   std::pair<double, double> do_step(System system) {
     typename boost::numeric::odeint::unwrap_reference<System>::type& sys = system;
     rhs_ = system;  // for the dense output's stages; every step, so that it never dangles
-    if (!derivative_ready_) {
-      sys(x_, k_[1], t_);
-      derivative_ready_ = true;
-    }
-    boost::numeric::odeint::failed_step_checker fail_checker;  // throws after 500 failed trials
-    while (!try_step(sys)) fail_checker();
-    return {t_old_, t_};
+    return this->step(sys, k_[1], [&] { return try_step(sys); });
   }
 
   // The continuous extension at t in [previous_time(), current_time()]. Not after a
@@ -204,13 +188,6 @@ class Dop853Dense {
     const double s = (t - t_old_) / (t_ - t_old_), s1 = 1.0 - s;
     x = x_old_ + s * (r_[2] + s1 * (r_[3] + s * (r_[4] + s1 * (r_[5] + s * (r_[6] + s1 * (r_[7] + s * r_[8]))))));
   }
-
-  const State& current_state() const { return x_; }
-  double current_time() const { return t_; }
-  const State& previous_state() const { return x_old_; }
-  double previous_time() const { return t_old_; }
-  double current_time_step() const { return dt_; }  // the next trial step
-  long rejected_steps() const { return rejected_; }  // trials that failed the error test
 
  private:
   // out = base + h Σ_j a[j] k[j] (base = nullptr: no base), in one pass over the components
@@ -241,10 +218,7 @@ class Dop853Dense {
   template <class System>
   bool try_step(System& sys) {
     using namespace dop853_coefficients;
-    if (!adjuster_.check_step_size_limit(dt_)) {
-      dt_ = adjuster_.get_max_dt();
-      return false;
-    }
+    if (this->cut_to_limit()) return false;
     const double h = dt_, t = t_;
     const State& x = x_;
     std::array<State, 17>& k = k_;
@@ -285,11 +259,7 @@ class Dop853Dense {
     const double err3 = checker_.error(algebra, x, k[1], err_, h);
     const double denominator = err5 * err5 + 0.01 * err3 * err3;
     const double err = denominator > 0.0 ? err5 * err5 / std::sqrt(denominator) : 0.0;
-    if (err > 1.0) {  // as controlled_runge_kutta: a NaN error is accepted, and the caller sees the NaN state
-      dt_ = adjuster_.decrease_step(h, err, error_order_value);
-      ++rejected_;
-      return false;
-    }
+    if (this->rejected(h, err, error_order_value)) return false;
 
     // Accepted: the new point, its derivative (stage 13, the next step's k1), the dense
     // output's cheap coefficients; the rest waits for complete_dense_output.
@@ -336,19 +306,13 @@ class Dop853Dense {
     dense_ready_ = true;
   }
 
-  ErrorCheck checker_;
-  StepAdjust adjuster_;
-  State x_, x_old_;                // y_{n+1} and y_n
   mutable State y_;                // a stage's argument
   State err_;                      // an error vector
   mutable std::array<State, 17> k_;  // k_[j] = stage j, 1..16 (k_[0] unused, Hairer's numbering)
   mutable std::array<State, 9> r_;   // r_[2..8]: the dense output's coefficients (r1 = y_n)
   std::function<void(const State&, State&, double)> rhs_;  // the system of the steps
-  double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0;
   double h_ = 0.0;                   // the last accepted step
-  bool derivative_ready_ = false;    // k_[1] = f(t_, x_)
-  mutable bool dense_ready_ = true;  // r_[5..8] are the last accepted step's
-  long rejected_ = 0;
+  mutable bool dense_ready_ = true;  // r_[5..8] are the last accepted step's (k_[1] = f(t_, x_): Base)
 };
 
 }  // namespace tether

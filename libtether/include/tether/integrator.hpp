@@ -461,7 +461,9 @@ inline const StabilityPolynomial& stability_polynomial(StepperKind kind) {
       measure_stability_polynomial(StepperKind::dopri5), measure_stability_polynomial(StepperKind::dop853),
       measure_stability_polynomial(StepperKind::lsrk134), measure_stability_polynomial(StepperKind::rkf78)};
   if (kind == StepperKind::rodas) throw std::invalid_argument("rodas is implicit: it has no stability polynomial");
-  return measured[static_cast<std::size_t>(kind)];  // the enum's order above
+  static_assert(static_cast<int>(StepperKind::dopri5) == 0 && static_cast<int>(StepperKind::dop853) == 1 &&
+                static_cast<int>(StepperKind::lsrk134) == 2 && static_cast<int>(StepperKind::rkf78) == 3);
+  return measured[static_cast<std::size_t>(kind)];
 }
 
 // The largest h for which every damped mode of `spectrum` has |R(sλ)| <= 1 for all

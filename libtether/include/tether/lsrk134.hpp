@@ -17,13 +17,13 @@
 //
 // Error estimate (ours; the paper gives none): e = h Σ_i d_i k_i, k_i the stage derivatives,
 // with d the minimum-norm vector that satisfies the four order-3 conditions on b − d and
-// d·A²c = 1/2000 (Lsrk134Tableau below, derived at first use from A and B). b − d is thus a
+// d·a²c = 1/2000, a the Butcher matrix (Lsrk134Tableau below, derived at first use from A and B). b − d is thus a
 // 3rd-order embedded solution whose linear error term is z⁴/2000, the size of dopri5's
 // estimate (its z⁵ term: 1/1250); e ~ h⁴ is the error of that 3rd-order solution, and the
 // 4th-order one is kept (local extrapolation), as dopri5 does with its pair. On the full
 // model's damped spectrum at 0.95 of the bound |E(hλ)| <= 0.21 (dopri5's at its cap: 0.40).
 // The error is measured by ErrorCheck and the step driven by StepAdjust exactly as
-// Dop853Dense does (q = 4, a rejected step q − 1 = 3).
+// Dop853Dense does (embedded_stepper.hpp), with q = 4.
 //
 // Dense output: the cubic Hermite interpolant of y_n, y_{n+1}, f_n and f_{n+1} (order 3, local
 // error O(h⁴)), free since f_{n+1} is the next step's first stage (first same as last).
@@ -37,6 +37,7 @@
 #include <array>
 #include <utility>
 
+#include "tether/embedded_stepper.hpp"
 #include "tether/system.hpp"
 
 namespace tether {
@@ -52,13 +53,13 @@ inline constexpr std::array<double, stages> B = {
     0.0271990297818803, 0.1772488819905108, 0.0378528418949694, 0.6086431830142991, 0.2154313974316100,
     0.2066152563885843, 0.0415864076069797, 0.0219891884310925, 0.9893081222650993, 0.0063199019859826,
     0.3749640721105318, 1.6080235151003195, 0.0961209123818189};
-// The linear error term of the embedded estimate, d·A²c (see above).
+// The linear error term of the embedded estimate, d·a²c (see above).
 inline constexpr double estimate_scale = 1.0 / 2000.0;
 }  // namespace lsrk134_coefficients
 
 // The Butcher tableau of the 2N form and the estimate's weights, computed once. Stage i's
 // argument is u_{i−1} = y_n + h Σ_j a_ij k_j with a_ij = Σ_{m=j..i−1} B_m Π_{l=j+1..m} A_l
-// (0-based below), so c = A 1 and b = the same sum up to m = 13.
+// (0-based below), so c = a 1 and b is the same sum up to m = 13.
 struct Lsrk134Tableau {
   Eigen::MatrixXd a;  // 13 × 13, strictly lower triangular
   Eigen::VectorXd b, c, d;
@@ -71,7 +72,7 @@ struct Lsrk134Tableau {
   static Lsrk134Tableau derive() {
     using namespace lsrk134_coefficients;
     Lsrk134Tableau t;
-    // rows[i] = coefficients of h k_j in u_i (i = 0..13); du[j] = those of du_i, built alongside.
+    // rows.row(i) = the coefficients of h k_j in u_i (i = 0..13); du.row(i) those of du_i.
     Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(stages + 1, stages), du = Eigen::MatrixXd::Zero(stages, stages);
     for (int i = 0; i < stages; ++i) {
       if (i > 0) du.row(i) = A[i] * du.row(i - 1);
@@ -82,7 +83,7 @@ struct Lsrk134Tableau {
     t.b = rows.row(stages).transpose();
     t.c = t.a.rowwise().sum();
     // Minimum-norm d with M d = r: the order-3 conditions (Σd, d·c, d·c², d·Ac all 0, so that
-    // b − d keeps b's order 3) and d·A²c = estimate_scale.
+    // b − d keeps b's order 3) and d·a²c = estimate_scale.
     Eigen::MatrixXd M(5, stages);
     M.row(0).setOnes();
     M.row(1) = t.c.transpose();
@@ -96,43 +97,31 @@ struct Lsrk134Tableau {
   }
 };
 
-// The dense-output LSRK(13,4) stepper. ErrorCheck and StepAdjust as for Dop853Dense.
+// The dense-output LSRK(13,4) stepper (ErrorCheck and StepAdjust: embedded_stepper.hpp).
 template <class ErrorCheck, class StepAdjust>
-class Lsrk134Dense {
+class Lsrk134Dense : public EmbeddedStepper<ErrorCheck, StepAdjust> {
+  using Base = EmbeddedStepper<ErrorCheck, StepAdjust>;
+  using Base::adjuster_, Base::checker_, Base::dt_, Base::t_, Base::t_old_, Base::x_, Base::x_old_;
+
  public:
-  using state_type = State;
-  using deriv_type = State;
-  using value_type = double;
-  using time_type = double;
-  using stepper_category = boost::numeric::odeint::dense_output_stepper_tag;
   static constexpr unsigned short order_value = 4;        // of the solution
   static constexpr unsigned short stepper_order_value = 4;
   static constexpr unsigned short error_order_value = 3;  // err ~ h^4: the adjuster's q − 1
   static constexpr unsigned short dense_order_value = 3;  // of the Hermite interpolant
 
-  Lsrk134Dense(const ErrorCheck& checker, const StepAdjust& adjuster) : checker_(checker), adjuster_(adjuster) {}
+  using Base::Base;
 
   // Sizes every buffer to x0 (the only allocations), and takes dt0 as the first trial step.
   void initialize(const State& x0, double t0, double dt0) {
-    const Eigen::Index n = x0.size();
-    x_ = x0;
-    for (State* v : {&x_old_, &u_, &du_, &k_, &err_, &f_, &f_old_}) v->resize(n);
-    t_ = t_old_ = t0;
-    dt_ = dt0;
-    derivative_ready_ = false;
+    this->start(x0, t0, dt0);
+    for (State* v : {&u_, &du_, &k_, &err_, &f_, &f_old_}) v->resize(x0.size());
   }
 
   // One accepted step from current_time(); returns (previous_time(), current_time()).
   template <class System>
   std::pair<double, double> do_step(System system) {
     typename boost::numeric::odeint::unwrap_reference<System>::type& sys = system;
-    if (!derivative_ready_) {
-      sys(x_, f_, t_);
-      derivative_ready_ = true;
-    }
-    boost::numeric::odeint::failed_step_checker fail_checker;  // throws after 500 failed trials
-    while (!try_step(sys)) fail_checker();
-    return {t_old_, t_};
+    return this->step(sys, f_, [&] { return try_step(sys); });
   }
 
   // The cubic Hermite interpolant at t in [previous_time(), current_time()]:
@@ -144,22 +133,12 @@ class Lsrk134Dense {
                                         s * (h * (f_old_ + f_) - 2.0 * (x_ - x_old_))));
   }
 
-  const State& current_state() const { return x_; }
-  double current_time() const { return t_; }
-  const State& previous_state() const { return x_old_; }
-  double previous_time() const { return t_old_; }
-  double current_time_step() const { return dt_; }  // the next trial step
-  long rejected_steps() const { return rejected_; }  // trials that failed the error test
-
  private:
   // One trial of the step dt_ from (t_, x_): true and the step taken, or false and dt_ cut.
   template <class System>
   bool try_step(System& sys) {
     using namespace lsrk134_coefficients;
-    if (!adjuster_.check_step_size_limit(dt_)) {
-      dt_ = adjuster_.get_max_dt();
-      return false;
-    }
+    if (this->cut_to_limit()) return false;
     const Lsrk134Tableau& tableau = Lsrk134Tableau::get();
     const double h = dt_, t = t_;
     du_ = h * f_;
@@ -174,11 +153,7 @@ class Lsrk134Dense {
     err_ *= h;
     boost::numeric::odeint::vector_space_algebra algebra;
     const double err = checker_.error(algebra, x_, f_, err_, h);
-    if (err > 1.0) {  // as controlled_runge_kutta: a NaN error is accepted, and the caller sees the NaN state
-      dt_ = adjuster_.decrease_step(h, err, error_order_value);
-      ++rejected_;
-      return false;
-    }
+    if (this->rejected(h, err, error_order_value)) return false;
     // Accepted: the new point and its derivative, the next step's first stage.
     x_old_.swap(x_);
     x_.swap(u_);
@@ -191,16 +166,10 @@ class Lsrk134Dense {
     return true;
   }
 
-  ErrorCheck checker_;
-  StepAdjust adjuster_;
-  State x_, x_old_;    // y_{n+1} and y_n
-  State u_, du_, k_;   // the 2N registers and a stage's derivative
-  State err_;          // the error estimate
-  State f_, f_old_;    // f(t_, x_) and f(t_old_, x_old_)
-  double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0;
-  double h_ = 0.0;                 // the last accepted step
-  bool derivative_ready_ = false;  // f_ = f(t_, x_)
-  long rejected_ = 0;
+  State u_, du_, k_;  // the 2N registers and a stage's derivative
+  State err_;         // the error estimate
+  State f_, f_old_;   // f(t_, x_) (once Base's derivative is ready) and f(t_old_, x_old_)
+  double h_ = 0.0;    // the last accepted step
 };
 
 }  // namespace tether
