@@ -135,17 +135,16 @@ TEST_CASE("Fig. 14 case: its tolerance puts the regular section points within 1e
   CHECK(worst < 1e-6);
 }
 
-TEST_CASE("Fig. 14 full-model case: its regular section points are within 1e-6 rad of a 1e-8 run",
+TEST_CASE("Fig. 14 full-model case: its regular section points are within 1e-6 rad of a 1e-8 dopri5 run",
           "[cli][bifurcation]") {
-  // Full n = 20 model, shortened to 5 + 20 passages (the whole diagram is a 30 min
-  // benchmark). The step is stability-limited on these points, so the loose tolerance costs
-  // no accuracy. Measured: 1.6e-12 (at rtol 1e-4, 8e-13; at 1e-3, 2.2e-7: the tolerance
-  // barely matters here, so the test guards the model and stepper; the choice of 1e-5 rests on
-  // the whole diagram's comparison with 1e-6 in results/BENCHMARKS.md).
+  // Full n = 20 model, shortened to 5 + 20 passages (the whole diagram is a 15 min
+  // benchmark), the case's lsrk134 at 1e-5 against dopri5, a second method, at 1e-8. The step is
+  // stability-limited on these points, so the loose tolerance costs no accuracy. Measured:
+  // 6.1e-11 (dopri5 at the case's 1e-5: 8.8e-13; results/BENCHMARKS.md, "LSRK(13,4)").
   const std::string passages = "--analysis.transient_orbits=5 --analysis.samples=20";
-  const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25", passages,
-                                            passages + " --integrator.rtol=1e-8 --integrator.atol=1e-8", 3, 20);
-  INFO("max |Δθ| between the case's tolerance and 1e-8: " << worst << " rad");
+  const std::string reference = passages + " --integrator.stepper=dopri5 --integrator.rtol=1e-8 --integrator.atol=1e-8";
+  const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25", passages, reference, 3, 20);
+  INFO("max |Δθ| between the case and dopri5 at 1e-8: " << worst << " rad");
   CHECK(worst < 1e-6);
 }
 
@@ -158,7 +157,7 @@ TEST_CASE("Fig. 14 full-model case with RODAS at 1e-6: regular points within 1e-
   const double worst = case_tolerance_error(
       "fig14_bifurcation_full.ini", "0.05,0.15,0.25",
       passages + " --integrator.stepper=rodas --integrator.rtol=1e-6 --integrator.atol=1e-6",
-      passages + " --integrator.rtol=1e-8 --integrator.atol=1e-8", 3, 20);
+      passages + " --integrator.stepper=dopri5 --integrator.rtol=1e-8 --integrator.atol=1e-8", 3, 20);
   INFO("max |Δθ| between RODAS at 1e-6 and dopri5 at 1e-8: " << worst << " rad");
   CHECK(worst < 1e-6);
 }
