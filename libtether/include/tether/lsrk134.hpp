@@ -12,14 +12,15 @@
 // Its stability polynomial was optimised for spectra that hug the imaginary axis and bend
 // into the left half-plane, as the full tether model's axial modes do (λ ≈ −(α_d/2)|λ|² + i|λ|
 // up to −4 ± 12i at n = 20): there its stability bound is 0.861 s against dopri5's 0.256 s,
-// 0.066 s per RHS call against 0.043 (results/BENCHMARKS.md, "An explicit method for the
-// stiff axial modes"). Where that bound, not accuracy, sets the step, it needs 1.5× fewer calls.
+// 0.066 s per RHS call against 0.043 (results/BENCHMARKS.md, "LSRK(13,4)"). Where that bound,
+// not accuracy, sets the step, it needs 1.5× fewer calls.
 //
 // Error estimate (ours; the paper gives none): e = h Σ_i d_i k_i, k_i the stage derivatives,
 // with d the minimum-norm vector that satisfies the four order-3 conditions on b − d and
-// d·a²c = 1/2000, a the Butcher matrix (Lsrk134Tableau below, derived at first use from A and B). b − d is thus a
-// 3rd-order embedded solution whose linear error term is z⁴/2000, the size of dopri5's
-// estimate (its z⁵ term: 1/1250); e ~ h⁴ is the error of that 3rd-order solution, and the
+// d·a²c = 1/2000, a the Butcher matrix (Lsrk134Tableau below, derived at first use from A and
+// B). b − d is thus a 3rd-order embedded solution whose linear error term is z⁴/2000, the size
+// of dopri5's estimate (its z⁵ term: 1/1250), a scale set by accuracy on the Kepler orbit
+// (results/BENCHMARKS.md); e ~ h⁴ is the error of that 3rd-order solution, and the
 // 4th-order one is kept (local extrapolation), as dopri5 does with its pair. On the full
 // model's damped spectrum at 0.95 of the bound |E(hλ)| <= 0.21 (dopri5's at its cap: 0.40).
 // The error is measured by ErrorCheck and the step driven by StepAdjust exactly as
