@@ -67,8 +67,9 @@ double ns_per_rhs(const Model& model, const State& x0, int calls = 20000) {
   }, calls);
 }
 
-// RHS calls of an accepted step with no rejection: Dormand-Prince 5(4) and LSRK(13,4) reuse f at
-// the step's end as the next step's first stage, DOP853 too (its dense-output stages aside).
+// RHS calls of an accepted step with no rejection: Dormand-Prince 5(4), DOP853 (its dense-output
+// stages aside) and LSRK(13,4) reuse f at the step's end as the next step's first stage; RKF78
+// evaluates all 13 of its stages; RODAS 6 stages and ∂f/∂t.
 int rhs_calls_per_step(StepperKind kind) {
   switch (kind) {
     case StepperKind::dopri5: return 6;

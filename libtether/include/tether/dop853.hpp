@@ -31,8 +31,9 @@
 //
 // Step control: the step adjuster (tether::PiStepAdjuster: Gustafsson's PI control) with
 // q = 8, the order of err above, exactly as controlled_runge_kutta drives it
-// (embedded_stepper.hpp): an accepted step calls increase_step(h, err, q). Hairer's stiffness detector is not
-// implemented (a stiff problem shows here as a step held small, as with dopri5).
+// (embedded_stepper.hpp): an accepted step calls increase_step(h, err, q). Hairer's
+// stiffness detector is not implemented (a stiff problem shows here as a step held small, as
+// with dopri5).
 //
 // Cost: 11 RHS calls per trial step (stages 2-12) and one more on acceptance (stage 13, the
 // next step's stage 1): 12 per accepted step. The dense output's three stages (14-16) are
