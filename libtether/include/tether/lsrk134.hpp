@@ -147,9 +147,7 @@ class Lsrk134Dense : public EmbeddedStepper<ErrorCheck, StepAdjust> {
     err_ = tableau.d[0] * f_;
     for (int i = 1; i < stages; ++i) {
       sys(u_, k_, t + tableau.c[i] * h);
-      du_ = A[i] * du_ + h * k_;
-      u_ += B[i] * du_;
-      err_ += tableau.d[i] * k_;
+      stage_update(A[i], B[i], tableau.d[i], h);
     }
     err_ *= h;
     boost::numeric::odeint::vector_space_algebra algebra;
@@ -165,6 +163,20 @@ class Lsrk134Dense : public EmbeddedStepper<ErrorCheck, StepAdjust> {
     sys(x_, f_, t_);
     dt_ = adjuster_.increase_step(h, err, stepper_order_value);
     return true;
+  }
+
+  // du = a du + h k, u += b du, err += d k in one pass over the registers instead of three
+  // Eigen statements: 3% off a regular Fig. 14 point at n = 20 (results/BENCHMARKS.md).
+  void stage_update(double a, double b, double d, double h) {
+    double* __restrict du = du_.data();
+    double* __restrict u = u_.data();
+    double* __restrict err = err_.data();
+    const double* __restrict k = k_.data();
+    for (Eigen::Index j = 0, n = u_.size(); j < n; ++j) {
+      du[j] = a * du[j] + h * k[j];
+      u[j] += b * du[j];
+      err[j] += d * k[j];
+    }
   }
 
   State u_, du_, k_;  // the 2N registers and a stage's derivative
