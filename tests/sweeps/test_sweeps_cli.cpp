@@ -300,3 +300,39 @@ TEST_CASE("xarray opens the result with the grid and sample coordinates", "[swee
       "assert ds.attrs['parameter'] == 'orbit.eccentricity'\"";
   CHECK(shell(py).status == 0);
 }
+
+TEST_CASE("scripts/compare-diagrams judges regular points pointwise and the onset of tumbling, and refuses other grids",
+          "[sweeps][cli][compare]") {
+  // The reduced Fig. 14 case on two regular points and three tumbling ones (its first tumbling e
+  // is 0.31-0.33 from θ0 = π/150); the second diagram at 1e-11 differs at the regular points by
+  // about 1e-8 rad (measured 8.6e-9), far inside 1e-6 and far outside 1e-12.
+  const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/fig14_bifurcation.ini";
+  const std::string grid = " --analysis.values=0.1,0.2,0.33,0.36,0.39 --analysis.transient_orbits=8 --analysis.samples=12";
+  const std::string a = temp_path("diagram-case.h5"), b = temp_path("diagram-tight.h5"),
+                    tumbling = temp_path("diagram-tumbling.h5"), other = temp_path("diagram-other-grid.h5");
+  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --force -o " + a).status == 0);
+  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --integrator.rtol=1e-11 --integrator.atol=1e-11 --force -o " + b)
+              .status == 0);
+  // From θ0 = 1.7 rad, beyond the libration's separatrix at π/2, every point tumbles.
+  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --initial.pitch=1.7 --force -o " + tumbling).status == 0);
+  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.1,0.2 --analysis.transient_orbits=8 "
+                      "--analysis.samples=12 --force -o " + other).status == 0);
+  const std::string compare = std::string(TETHER_PYTHON) + " " + TETHER_SOURCE_DIR + "/scripts/compare-diagrams ";
+
+  const Run self = shell(compare + a + " " + a);
+  CHECK(self.status == 0);
+  CHECK_THAT(self.output, Contains("max |dtheta| = 0.00e+00 rad") && Contains("KS distance theta 0.000, theta rate 0.000"));
+  const Run tight = shell(compare + a + " " + b);
+  CHECK(tight.status == 0);
+  CHECK_THAT(tight.output, Contains("tumbling points: 3 against 3; first tumbling orbit.eccentricity: 0.33 against 0.33"));
+  CHECK(shell(compare + a + " " + b + " --tolerance 1e-12").status == 1);
+  const Run onset = shell(compare + a + " " + tumbling + " --regular-below 0.05");  // no regular point: the onset alone
+  CHECK(onset.status == 1);
+  CHECK_THAT(onset.output, Contains("0.33 against 0.1") && Contains("DISAGREE"));
+  const Run grids = shell(compare + a + " " + other);
+  CHECK(grids.status == 2);
+  CHECK_THAT(grids.output, Contains("not the same grid") && Contains("5 against 2 points"));
+  const Run missing = shell(compare + a + " " + temp_path("no-such-diagram.h5"));
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.output, Contains("no-such-diagram.h5: not a readable `tether bifurcation` file"));
+}
