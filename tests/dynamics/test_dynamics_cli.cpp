@@ -140,7 +140,8 @@ TEST_CASE("Fig. 14 full-model case: its regular section points are within 1e-6 r
   // Full n = 20 model, shortened to 5 + 20 passages (the whole diagram is an 11 min
   // benchmark), the case's lsrk134 at 1e-4 against dopri5, a second method, at 1e-8. The step is
   // stability-limited on these points, so the loose tolerance costs no accuracy. Measured:
-  // 6.0e-11 (at 1e-5, 6.1e-11; dopri5 at 1e-5, 8.8e-13; results/BENCHMARKS.md, "LSRK(13,4)").
+  // 6.0e-11 (at 1e-5, 6.1e-11; dopri5 at 1e-5, 8.8e-13; results/BENCHMARKS.md, "The tolerance of
+  // the chaotic points").
   const std::string passages = "--analysis.transient_orbits=5 --analysis.samples=20";
   const std::string reference = passages + " --integrator.stepper=dopri5 --integrator.rtol=1e-8 --integrator.atol=1e-8";
   const double worst = case_tolerance_error("fig14_bifurcation_full.ini", "0.05,0.15,0.25", passages, reference, 3, 20);

@@ -1,8 +1,9 @@
 // `tether bifurcation` and `tether merge` end to end, on a small reduced-model sweep:
 // the same bits for 1 or 2 threads, 2 MPI ranks and 2 merged shards; kill -9 / SIGTERM
 // then --resume gives the uninterrupted file; foreign or corrupt checkpoints are refused;
-// xarray opens the result with the right coordinates. The oracle for "same answer" is a
-// second way of running the same sweep, compared byte by byte (compare_h5.py).
+// xarray opens the result with the right coordinates; scripts/compare-diagrams gives the verdicts
+// known for doctored copies of a diagram. The oracle for "same answer" is a second way of
+// running the same sweep, compared byte by byte (compare_h5.py).
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -305,34 +306,47 @@ TEST_CASE("scripts/compare-diagrams judges regular points pointwise and the onse
           "[sweeps][cli][compare]") {
   // The reduced Fig. 14 case on two regular points and three tumbling ones (its first tumbling e
   // is 0.31-0.33 from θ0 = π/150); the second diagram at 1e-11 differs at the regular points by
-  // about 1e-8 rad (measured 8.6e-9), far inside 1e-6 and far outside 1e-12.
+  // about 1e-8 rad (measured 8.6e-9), far inside 1e-6 and far outside 1e-12. The other files are
+  // copies of the first with one thing changed (h5py), so that the expected verdict is known.
   const std::string ini = std::string(TETHER_SOURCE_DIR) + "/sweeps/cases/fig14_bifurcation.ini";
-  const std::string grid = " --analysis.values=0.1,0.2,0.33,0.36,0.39 --analysis.transient_orbits=8 --analysis.samples=12";
-  const std::string a = temp_path("diagram-case.h5"), b = temp_path("diagram-tight.h5"),
-                    tumbling = temp_path("diagram-tumbling.h5"), other = temp_path("diagram-other-grid.h5");
-  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --force -o " + a).status == 0);
-  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --integrator.rtol=1e-11 --integrator.atol=1e-11 --force -o " + b)
-              .status == 0);
-  // From θ0 = 1.7 rad, beyond the libration's separatrix at π/2, every point tumbles.
-  REQUIRE(shell(exe + " bifurcation " + ini + grid + " --initial.pitch=1.7 --force -o " + tumbling).status == 0);
-  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.1,0.2 --analysis.transient_orbits=8 "
-                      "--analysis.samples=12 --force -o " + other).status == 0);
-  const std::string compare = std::string(TETHER_PYTHON) + " " + TETHER_SOURCE_DIR + "/scripts/compare-diagrams ";
+  const std::string passages = " --analysis.transient_orbits=8 --analysis.samples=12 --force -o ";
+  const std::string a = temp_path("diagram-case.h5"), tight = temp_path("diagram-tight.h5"),
+                    reversed = temp_path("diagram-reversed.h5"), other = temp_path("diagram-other-grid.h5");
+  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.1,0.2,0.33,0.36,0.39" + passages + a).status == 0);
+  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.1,0.2,0.33,0.36,0.39 --integrator.rtol=1e-11 "
+                      "--integrator.atol=1e-11" + passages + tight).status == 0);
+  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.39,0.36,0.33,0.2,0.1" + passages + reversed).status == 0);
+  REQUIRE(shell(exe + " bifurcation " + ini + " --analysis.values=0.1,0.2" + passages + other).status == 0);
+  // copy(name, statement): a's copy with `statement` run on its /bifurcation group g.
+  const auto copy = [&](const std::string& name, const std::string& statement) {
+    const std::string out = temp_path(name);
+    REQUIRE(shell(std::string(TETHER_PYTHON) + " -c \"import h5py, shutil; shutil.copy('" + a + "', '" + out +
+                  "'); f = h5py.File('" + out + "', 'r+'); g = f['bifurcation']; " + statement + "\"")
+                .status == 0);
+    return out;
+  };
+  const std::string onset_next = copy("diagram-onset-next.h5", "g['pitch'][1, 0] = 3.0");  // e = 0.2 tumbles
+  const std::string onset_far = copy("diagram-onset-far.h5", "g['pitch'][0, 0] = 3.0");    // e = 0.1 tumbles
+  const std::string shifted = copy("diagram-shifted.h5", "g['pitch'][2:, :] += 10.0");     // disjoint: D = 1
+  const std::string failed = copy("diagram-failed.h5", "g['status'][3] = 1");
+  // judged(b, options, status, text): compare-diagrams a b options exits with status, saying text.
+  const auto judged = [&](const std::string& b, const std::string& options, int status, const std::string& text) {
+    const Run r = shell(std::string(TETHER_PYTHON) + " " + TETHER_SOURCE_DIR + "/scripts/compare-diagrams " + a + " " +
+                        b + options);
+    CHECK(r.status == status);
+    CHECK_THAT(r.output, Contains(text));
+  };
 
-  const Run self = shell(compare + a + " " + a);
-  CHECK(self.status == 0);
-  CHECK_THAT(self.output, Contains("max |dtheta| = 0.00e+00 rad") && Contains("KS distance theta 0.000, theta rate 0.000"));
-  const Run tight = shell(compare + a + " " + b);
-  CHECK(tight.status == 0);
-  CHECK_THAT(tight.output, Contains("tumbling points: 3 against 3; first tumbling orbit.eccentricity: 0.33 against 0.33"));
-  CHECK(shell(compare + a + " " + b + " --tolerance 1e-12").status == 1);
-  const Run onset = shell(compare + a + " " + tumbling + " --regular-below 0.05");  // no regular point: the onset alone
-  CHECK(onset.status == 1);
-  CHECK_THAT(onset.output, Contains("0.33 against 0.1") && Contains("DISAGREE"));
-  const Run grids = shell(compare + a + " " + other);
-  CHECK(grids.status == 2);
-  CHECK_THAT(grids.output, Contains("not the same grid") && Contains("5 against 2 points"));
-  const Run missing = shell(compare + a + " " + temp_path("no-such-diagram.h5"));
-  CHECK(missing.status == 2);
-  CHECK_THAT(missing.output, Contains("no-such-diagram.h5: not a readable `tether bifurcation` file"));
+  judged(a, "", 0, "max |dtheta| = 0.00e+00 rad");
+  judged(a, "", 0, "KS distance theta 0.000, theta rate 0.000");
+  judged(tight, "", 0, "regular points (orbit.eccentricity < 0.31, 2 of 5)");
+  judged(tight, " --tolerance 1e-12", 1, "DISAGREE");
+  judged(reversed, "", 0, "agree");  // the same grid once sorted (lanes may round differently)
+  // With no regular point the onset alone decides: one grid point apart passes, two do not.
+  judged(onset_next, " --regular-below 0.05", 0, "first tumbling orbit.eccentricity: 0.33 against 0.2");
+  judged(onset_far, " --regular-below 0.05", 1, "first tumbling orbit.eccentricity: 0.33 against 0.1");
+  judged(shifted, "", 0, "KS distance theta 1.000, theta rate 0.000");
+  judged(other, "", 2, "not the same grid (parameter orbit.eccentricity against orbit.eccentricity, 5 against 2 points");
+  judged(failed, "", 2, "diagram-failed.h5: /bifurcation/status is not 0 (ok) at 1 points");
+  judged(temp_path("no-such-diagram.h5"), "", 2, "no-such-diagram.h5: not a readable `tether bifurcation` file");
 }

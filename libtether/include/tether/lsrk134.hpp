@@ -165,8 +165,9 @@ class Lsrk134Dense : public EmbeddedStepper<ErrorCheck, StepAdjust> {
     return true;
   }
 
-  // du = a du + h k, u += b du, err += d k in one pass over the registers instead of three
-  // Eigen statements: 3% off a regular Fig. 14 point at n = 20 (results/BENCHMARKS.md).
+  // One pass over the registers instead of three Eigen statements (results/BENCHMARKS.md, "The
+  // tolerance of the chaotic points"). __restrict holds: the four are distinct members, each
+  // with its own buffer, and the swaps in try_step never make two of them share one.
   void stage_update(double a, double b, double d, double h) {
     double* __restrict du = du_.data();
     double* __restrict u = u_.data();
