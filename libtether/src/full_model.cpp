@@ -218,7 +218,7 @@ void FullModel::measure(const State& x, forces::Geometry& g) const {
 // a_i = g_i + F_i/m_i, F the sum of the switched-on components' forces. M's acceleration is
 // absolute, the others' relative to M.
 void FullModel::operator()(const State& x, State& dxdt, double) const {
-  const int N = node_count(), S = N - 1;
+  const int N = node_count();
   thread_local struct {
     forces::Geometry geometry;
     forces::Scratch scratch;
@@ -237,11 +237,13 @@ void FullModel::operator()(const State& x, State& dxdt, double) const {
   const Vec3 k_axis = gravity_.spin_axis();
   const double* const r = g.r.data();
   double* const a = acc.data();
-  for (int i = 0; i < N; ++i)  // (axial = 0 without J2)
-    for (int c = 0; c < 3; ++c)
-      a[3 * i + c] = s.radial[i] * r[3 * i + c] + s.axial[i] * k_axis[c] + inverse_mass_[i] * a[3 * i + c];
+  const auto absolute = [&](int i, int c) {  // (axial = 0 without J2)
+    return s.radial[i] * r[3 * i + c] + s.axial[i] * k_axis[c] + inverse_mass_[i] * a[3 * i + c];
+  };
+  for (int c = 0; c < 3; ++c) a[c] = absolute(0, c);
   const Vec3 aM = acc.col(0);
-  acc.rightCols(S).colwise() -= aM;
+  for (int i = 1; i < N; ++i)
+    for (int c = 0; c < 3; ++c) a[3 * i + c] = absolute(i, c) - aM[c];
 }
 
 // Per-thread geometry, as tensions(): the tangent flow calls this after every step.

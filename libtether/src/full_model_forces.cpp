@@ -94,6 +94,8 @@ double Tension::tension(double ell, double inv_ell, double d_dot_dv, double inv_
   return P > 0.0 ? P : 0.0;
 }
 
+// Node i is segment i's upper end and segment i − 1's lower one: F_i = pull_i − pull_{i−1}, one
+// pass over the flat arrays instead of three over the columns.
 void Tension::set_forces(const Geometry& g, Scratch& s, MutableNodeVectors force) const {
   const int S = g.segments();
   const Tension law = *this;
@@ -102,9 +104,11 @@ void Tension::set_forces(const Geometry& g, Scratch& s, MutableNodeVectors force
     const double over_ell = P > 0.0 ? P * g.inv_ell[k] : 0.0;  // P/ℓ; 0, not 0·∞, for a zero-length segment
     for (int c = 0; c < 3; ++c) s.pull(c, k) = over_ell * g.d(c, k);
   }
-  force.leftCols(S) = s.pull;
-  force.col(S).setZero();
-  force.rightCols(S) -= s.pull;
+  const double* __restrict pull = s.pull.data();
+  double* __restrict f = force.data();
+  for (int c = 0; c < 3; ++c) f[c] = pull[c];
+  for (int j = 3; j < 3 * S; ++j) f[j] = pull[j] - pull[j - 3];
+  for (int c = 0; c < 3; ++c) f[3 * S + c] = -pull[3 * (S - 1) + c];
 }
 
 void Tension::linearise(const Geometry& g, const Eigen::ArrayXd* natural_slope, JacobianBlocks& b) const {
