@@ -185,6 +185,11 @@ std::vector<KeySpec> build_keys() {
               "modes (eigenvalues of J at the taut reference state), instead of letting the error control "
               "find it by rejected trials",
               &C::integrator, &C::Integrator::stability_limit),
+      boolean("integrator", "handover",
+              "with stepper lsrk134 (the others ignore it): hand the steps to dopri5 while lsrk134's step is "
+              "below dopri5's stability cap, where dopri5 needs fewer RHS calls, and back once dopri5 sits at "
+              "that cap",
+              &C::integrator, &C::Integrator::handover),
       real("output", "duration", "s", "simulated time span", &C::output, &C::Output::duration, 0, 1e10, true),
       real("output", "interval", "s", "time between output samples", &C::output, &C::Output::interval, 0, 1e9, true),
       boolean("output", "full_state", "also write the full state vector at every sample", &C::output,

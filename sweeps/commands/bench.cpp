@@ -157,6 +157,7 @@ int bench(int argc, const char* const* argv) {
     for (StepperFigures& f : steppers) {
       IntegratorSettings settings = integrator_settings(c);
       settings.stepper = f.kind;
+      settings.handover = false;  // each stepper alone
       f.calls = 0;
       const Counted<FullModel> counted{&ideal_model, &f.calls};
       const double start = cpu_seconds();

@@ -19,24 +19,34 @@ namespace {
 
 double factorial(int k) { return std::tgamma(k + 1.0); }
 
-// u'' + 8u' + 160u = cos(εt), ε = 1e-3: the eigenvalues −4 ± 12i of the full model's
-// stiffest axial mode at n = 20 (results/BENCHMARKS.md), declared as its reference spectrum.
-// After the transient the solution is the slow steady state u = Re[e^{iεt} / (160 − ε² + 8iε)],
+// u'' + 8u' + 160u = cos(εt) + F e^(−t/τ) cos(2t), ε = 1e-3: the eigenvalues −4 ± 12i of the
+// full model's stiffest axial mode at n = 20 (results/BENCHMARKS.md), declared as its reference
+// spectrum. After the transient the solution is the slow steady state
+// u = Re[e^{iεt} / (160 − ε² + 8iε)] (plus, with F > 0, the fading response to the fast term),
 // which accuracy alone would step in seconds: the step is held by stability.
 struct StiffMode {
   long* calls;
   double forcing = 1.0;
+  double fast_forcing = 0.0, fast_decay_time = 200.0;  // F [1/s²], τ [s]
   Eigen::VectorXcd spectrum = (Eigen::VectorXcd(2) << std::complex<double>(-4.0, 12.0),
                                std::complex<double>(-4.0, -12.0)).finished();
   void operator()(const State& x, State& dxdt, double t) const {
     ++*calls;
     dxdt[0] = x[1];
     dxdt[1] = forcing * std::cos(1e-3 * t) - 160.0 * x[0] - 8.0 * x[1];
+    if (fast_forcing != 0.0) dxdt[1] += fast_forcing * std::exp(-t / fast_decay_time) * std::cos(2.0 * t);
   }
   Eigen::Index dimension() const { return 2; }
   const Eigen::VectorXcd& reference_spectrum() const { return spectrum; }
 };
 static_assert(HasReferenceSpectrum<StiffMode>);
+// The same mode without a declared spectrum: no stepper's step is capped on it.
+struct UndeclaredMode {
+  StiffMode mode;
+  void operator()(const State& x, State& dxdt, double t) const { mode(x, dxdt, t); }
+  Eigen::Index dimension() const { return 2; }
+};
+static_assert(!HasReferenceSpectrum<UndeclaredMode>);
 // The wrappers the analyses integrate the full model through keep its spectrum, and so the cap.
 static_assert(HasReferenceSpectrum<analysis::TangentSystem<FullModel>> &&
               HasReferenceSpectrum<analysis::detail::PairSystem<FullModel>> &&
@@ -177,4 +187,78 @@ TEST_CASE("the full model's stiff axial mode caps dopri5's step, and the rejecti
   const double offset = (end[1].segment<3>(model.position_index(s_node)) - end[0].segment<3>(model.position_index(s_node))).norm();
   INFO("S's offset from M differs by " << offset << " m");
   CHECK(offset < 10 * s.atol);
+}
+
+TEST_CASE("handover: lsrk134 keeps the stability-held steps and gives dopri5 the accuracy-held ones",
+          "[integrator][stability][handover]") {
+  // The mode over 5000 s at 1e-6 with a fast forcing (F = 1, τ = 200 s) that holds the step by
+  // accuracy below dopri5's cap for the first ~1000 s, then the slow steady state that holds it
+  // by stability. Oracles: lsrk134 costs 13 RHS calls an accepted step and dopri5 6, so each
+  // regime's cheaper stepper is known; with the handover the run costs less than either
+  // stepper alone, and ends at the steady state within atol/10 as the limited runs above do
+  // (the fast term's response has decayed to e^(−25) of its 6e-3).
+  const double t_end = 5000.0;
+  const double steady = (std::exp(std::complex<double>(0.0, 1e-3 * t_end)) / std::complex<double>(160.0 - 1e-6, 8e-3)).real();
+  const auto run = [&](StepperKind kind, bool handover, double fast_forcing) {
+    long calls = 0;
+    IntegratorSettings s;
+    s.stepper = kind;
+    s.rtol = s.atol = 1e-6;
+    s.handover = handover;
+    WorkCounters work;
+    StiffMode mode{&calls};
+    mode.fast_forcing = fast_forcing;
+    const State x = integrate_observed(mode, State::Zero(2), 0.0, t_end, t_end, s,
+                                       [](double, const State&) { return true; }, &work);
+    return std::pair{work, x[0]};
+  };
+  const auto [lsrk134, lsrk134_end] = run(StepperKind::lsrk134, false, 1.0);
+  const auto [dopri5, dopri5_end] = run(StepperKind::dopri5, false, 1.0);
+  const auto [both, both_end] = run(StepperKind::lsrk134, true, 1.0);
+  INFO("lsrk134 " << to_string(lsrk134) << "; dopri5 " << to_string(dopri5) << "; handover " << to_string(both)
+                  << "; u(t_end) " << lsrk134_end << ", " << dopri5_end << ", " << both_end << "; steady " << steady);
+  CHECK(both.rhs_calls < lsrk134.rhs_calls);
+  CHECK(both.rhs_calls < dopri5.rhs_calls);
+  // Handed over both ways: fewer calls a step than lsrk134 alone, more than dopri5 alone.
+  CHECK(both.rhs_calls < 12 * both.accepted_steps);
+  CHECK(both.rhs_calls > 7 * both.accepted_steps);
+  CHECK_THAT(both_end, Catch::Matchers::WithinAbs(steady, 1e-7));
+  // Held by stability from the start (F = 0): lsrk134 throughout but for the first steps,
+  // which grow from initial_step below dopri5's cap.
+  const auto [slow, slow_end] = run(StepperKind::lsrk134, false, 0.0);
+  const auto [slow_both, slow_both_end] = run(StepperKind::lsrk134, true, 0.0);
+  INFO("slow: lsrk134 " << to_string(slow) << "; handover " << to_string(slow_both));
+  CHECK(slow_both.rhs_calls < 1.01 * slow.rhs_calls);
+  CHECK_THAT(slow_both_end, Catch::Matchers::WithinAbs(steady, 1e-7));
+}
+
+TEST_CASE("handover without a declared spectrum is dopri5 after the first step; other steppers ignore it",
+          "[integrator][stability][handover]") {
+  // dopri5 has no cap on a system that declares no spectrum, so it never sits at it.
+  long calls = 0;
+  const UndeclaredMode plain{StiffMode{&calls}};
+  IntegratorSettings s;
+  s.rtol = s.atol = 1e-6;
+  WorkCounters dopri5, both;
+  const auto ignore = [](double, const State&) { return true; };
+  integrate_observed(plain, State::Zero(2), 0.0, 200.0, 200.0, s, ignore, &dopri5);
+  s.stepper = StepperKind::lsrk134;
+  s.handover = true;
+  integrate_observed(plain, State::Zero(2), 0.0, 200.0, 200.0, s, ignore, &both);
+  INFO("dopri5 " << to_string(dopri5) << "; handover " << to_string(both));
+  CHECK(std::abs(both.rhs_calls - dopri5.rhs_calls) < 0.01 * dopri5.rhs_calls);
+  // dopri5 and dop853 have no lsrk134 steps to hand over: the same steps with the key as without.
+  for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853}) {
+    WorkCounters with, without;
+    State ends[2];
+    s.stepper = kind;
+    for (const bool handover : {false, true}) {
+      s.handover = handover;
+      ends[handover] = integrate_observed(StiffMode{&calls}, State::Zero(2), 0.0, 200.0, 200.0, s, ignore,
+                                          handover ? &with : &without);
+    }
+    INFO(to_string(kind));
+    CHECK(with.rhs_calls == without.rhs_calls);
+    CHECK(ends[1] == ends[0]);
+  }
 }

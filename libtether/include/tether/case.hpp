@@ -77,6 +77,7 @@ struct Case {
     int max_steps = 100000000;  // step budget of one integration
     double tangent_tolerance = 0.0;  // of the variational equations' tangent vectors; 0 = atol and rtol
     bool stability_limit = true;  // explicit steps capped by the stiff modes' stability (integrator.hpp)
+    bool handover = false;        // lsrk134 hands accuracy-held steps to dopri5 (integrator.hpp)
   } integrator;
   struct Output {
     double duration = 10980.0;  // [s], two orbits at 350 km

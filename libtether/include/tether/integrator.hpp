@@ -68,6 +68,9 @@ struct IntegratorSettings {
   // model) takes max_step = min(max_step, stability_margin × its stability bound on that
   // spectrum): stability_limited below.
   bool stability_limit = true;
+  // With stepper lsrk134 (the others ignore it): hand the steps to dopri5 while lsrk134's
+  // step is below dopri5's stability cap, and back (DenseIntegrator, "Handover").
+  bool handover = false;
   // The tangent block of a variational flow's state (set by analysis/tangent.hpp's
   // tangent_settings): from index tangent_offset = n on, the tangent_count columns of Q
   // (n × k, column-major), or Qᵀ (k × n) when tangent_transposed. Q' = J Q is linear, so a
@@ -614,11 +617,31 @@ struct CountingSystem {
 // next to the switches of the tether model (its RHS kinks or jumps there). A system that
 // slides along a switch (the field pointing into it from both sides) would be cut at every
 // step; the tether model's switches are crossed, not slid along.
+//
+// Handover (settings.handover, with stepper lsrk134; other steppers have no lsrk134 steps to
+// hand over and run as without it). LSRK(13,4) pays 13 RHS calls a step for a
+// stability bound 3.4× dopri5's (6 calls a step, first same as last): it wins where stability
+// holds the step, and loses about 2× where accuracy holds it below dopri5's own cap (the
+// full model's slack episodes and fast tumbling: results/BENCHMARKS.md, "Handover"). Before
+// each step, lsrk134 whose next step is below dopri5's cap (stability_limited for dopri5)
+// gives way to dopri5 at that step; dopri5 whose step has sat at its cap for
+// handover_capped_steps accepted steps in a row gives way to lsrk134, at the step where the
+// two cost the same calls per second, 13/6 of that cap. Each handover starts the new
+// stepper afresh (one RHS call, an empty controller memory) within the same step budget;
+// initialize() and restart() start with lsrk134. Without a reference spectrum dopri5 has
+// no cap, so the run hands over at its first step and stays with dopri5.
+inline constexpr int handover_capped_steps = 3;
+inline constexpr double handover_break_even = 13.0 / 6.0;  // lsrk134's calls a step over dopri5's
+
 template <System S>
 class DenseIntegrator {
  public:
   DenseIntegrator(const S& system, const IntegratorSettings& settings)
-      : system_(system), settings_(stability_limited(system, settings)), stepper_(detail::make_alternative<Steppers>(settings_)) {}
+      : system_(system),
+        settings_(stability_limited(system, settings)),
+        handover_(settings.handover && settings.stepper == StepperKind::lsrk134),
+        dopri5_(handover_partner(system, settings)),
+        stepper_(detail::make_alternative<Steppers>(settings_)) {}
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
   // new integrator would, whatever the step-size memory of the run before. A pending state
@@ -647,6 +670,7 @@ class DenseIntegrator {
   // One accepted adaptive step. Throws IntegrationError on failure or a non-finite state.
   void step() {
     if constexpr (HasStateJumps<S>) continue_after_jump();
+    if (handover_ && steps_ > 0 && !jump_pending_) hand_over();
     if (++steps_ > settings_.max_steps) throw step_budget_exhausted(current_time(), settings_.max_steps);
     as_integration_error([&] {
       std::tie(previous_time_, current_time_) =
@@ -714,14 +738,40 @@ class DenseIntegrator {
       throw IntegrationError(current_time(), e.what());
     }
   }
-  void start(const State& x, double t, double first_step) {
+  static IntegratorSettings handover_partner(const S& system, IntegratorSettings s) {
+    s.stepper = StepperKind::dopri5;
+    return stability_limited(system, s);
+  }
+  // `with`: settings_, or dopri5_ for a handover.
+  void start(const State& x, double t, double first_step, const IntegratorSettings& with) {
     finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
-    stepper_ = detail::make_alternative<Steppers>(settings_);
+    stepper_ = detail::make_alternative<Steppers>(with);
     std::visit([&](auto& st) { st.initialize(x, t, first_step); }, stepper_);
     previous_time_ = current_time_ = t;
     steps_ = stalled_steps_ = 0;
+    capped_steps_ = 0;
     jump_pending_ = false;
     if constexpr (HasStateJumps<S>) as_integration_error([&] { sides_ = system_.switch_sides(x); });
+  }
+  void start(const State& x, double t, double first_step) { start(x, t, first_step, settings_); }
+  // As start, within the same step budget and stall count.
+  void resume(const State& x, double t, double first_step, const IntegratorSettings& with) {
+    const long steps = steps_, stalled = stalled_steps_;
+    start(x, t, first_step, with);
+    steps_ = steps;
+    stalled_steps_ = stalled;
+  }
+  // See the class comment, "Handover". The state is copied: the stepper that holds it goes.
+  void hand_over() {
+    const double h = last_step(), cap = dopri5_.max_step;  // 0 (unbounded): never capped
+    const bool capped = cap > 0.0 && h >= cap;
+    if (std::holds_alternative<DenseLsrk134>(stepper_)) {
+      if (!capped) resume(State(current_state()), current_time_, h, dopri5_);
+    } else if (!capped) {
+      capped_steps_ = 0;
+    } else if (++capped_steps_ >= handover_capped_steps) {
+      resume(State(current_state()), current_time_, handover_break_even * cap, settings_);
+    }
   }
   double last_step() const {
     return steps_ == 0 ? settings_.initial_step
@@ -756,10 +806,7 @@ class DenseIntegrator {
   // the same step budget and stall count.
   void continue_after_jump() {
     if (!jump_pending_) return;
-    const long steps = steps_, stalled = stalled_steps_;
-    start(jumped(event_state_), event_time_, last_step());
-    steps_ = steps;
-    stalled_steps_ = stalled;
+    resume(jumped(event_state_), event_time_, last_step(), settings_);
   }
   WorkCounters stepper_work() const {
     return std::visit(
@@ -777,10 +824,13 @@ class DenseIntegrator {
 
   S system_;
   IntegratorSettings settings_;
+  bool handover_;              // settings.handover, and the stepper is lsrk134
+  IntegratorSettings dopri5_;  // the handover's partner: settings_ for dopri5, its own cap
   Steppers stepper_;
   double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
   long stalled_steps_ = 0;  // accepted steps in a row that did not move t
+  int capped_steps_ = 0;    // dopri5's accepted steps in a row at its cap (handover)
   std::int64_t rhs_calls_ = 0, accepted_steps_ = 0;
   WorkCounters finished_;  // of the steppers replaced by initialize()
   // State jumps (HasStateJumps only): the sides at the step's start, and a pending jump's

@@ -12,6 +12,7 @@ inline IntegratorSettings integrator_settings(const Case& c) {
   s.max_step = c.integrator.max_step;
   s.max_steps = c.integrator.max_steps;
   s.stability_limit = c.integrator.stability_limit;
+  s.handover = c.integrator.handover;
   s.tangent_tolerance = c.integrator.tangent_tolerance;
   // The words are those case.cpp accepts for integrator.stepper.
   for (const StepperKind k :
