@@ -232,6 +232,7 @@ int bench(int argc, const char* const* argv) {
   std::printf("  Fig. 4 run, %.0f s simulated:       %8.3f s wall, %ld RHS calls (%.1f ns/call incl. stepper)\n",
               c.output.duration, median(walls), calls, median(walls) / static_cast<double>(calls) * 1e9);
   const double dopri5_cpu = median(steppers.front().cpu);
+  std::printf("    each stepper alone (integrator.handover off):\n");
   for (const StepperFigures& f : steppers) {
     std::printf("    with %-7s                  %8.3f CPU-s (%.2fx dopri5), %ld RHS calls (%.2fx dopri5)\n",
                 to_string(f.kind), median(f.cpu), median(f.cpu) / dopri5_cpu, f.calls,

@@ -189,76 +189,141 @@ TEST_CASE("the full model's stiff axial mode caps dopri5's step, and the rejecti
   CHECK(offset < 10 * s.atol);
 }
 
+namespace {
+// The forced mode's solution once the homogeneous transient (e^(−4t)) has gone: the slow
+// steady state plus the response to the fading fast term, Re[F e^(σt) / (160 + 8σ + σ²)],
+// σ = −1/τ + 2i.
+double forced_response(const StiffMode& m, double t) {
+  const std::complex<double> i(0.0, 1.0), sigma(-1.0 / m.fast_decay_time, 2.0);
+  return (m.forcing * std::exp(1e-3 * i * t) / (160.0 - 1e-6 + 8e-3 * i)).real() +
+         (m.fast_forcing * std::exp(sigma * t) / (160.0 + 8.0 * sigma + sigma * sigma)).real();
+}
+
+struct HandoverRun {
+  WorkCounters work;
+  long calls = 0;           // counted by the system itself
+  double end = 0.0;         // u(t_end)
+  double dense_error = 0.0; // max |u − forced_response| over the samples from t = 10 s on
+};
+
+// The mode from rest over [0, t_end], sampled every 10 s through the dense output.
+HandoverRun run_mode(IntegratorSettings s, double fast_forcing, double t_end, double max_step = 0.0) {
+  HandoverRun r;
+  StiffMode mode{&r.calls};
+  mode.fast_forcing = fast_forcing;
+  s.rtol = s.atol = 1e-6;
+  s.max_step = max_step;
+  const State x = integrate_observed(mode, State::Zero(2), 0.0, t_end, 10.0, s, [&](double t, const State& y) {
+    if (t >= 10.0) r.dense_error = std::max(r.dense_error, std::abs(y[0] - forced_response(mode, t)));
+    return true;
+  }, &r.work);
+  r.end = x[0];
+  return r;
+}
+
+IntegratorSettings stepper(StepperKind kind, bool handover) {
+  IntegratorSettings s;
+  s.stepper = kind;
+  s.handover = handover;
+  return s;
+}
+}  // namespace
+
 TEST_CASE("handover: lsrk134 keeps the stability-held steps and gives dopri5 the accuracy-held ones",
           "[integrator][stability][handover]") {
   // The mode over 5000 s at 1e-6 with a fast forcing (F = 1, τ = 200 s) that holds the step by
   // accuracy below dopri5's cap for the first ~1000 s, then the slow steady state that holds it
   // by stability. Oracles: lsrk134 costs 13 RHS calls an accepted step and dopri5 6, so each
   // regime's cheaper stepper is known; with the handover the run costs less than either
-  // stepper alone, and ends at the steady state within atol/10 as the limited runs above do
-  // (the fast term's response has decayed to e^(−25) of its 6e-3).
+  // stepper alone. The analytic solution: u(t_end) within atol/10 as the limited runs above
+  // (the fast term's response has decayed to e^(−25) of its 6e-3), and every 10 s sample of the
+  // dense output, across the handovers, no farther from it than the coarser of the two
+  // steppers' own interpolants alone (lsrk134's cubic Hermite: measured 2.6e-6; dopri5's
+  // 1.0e-7; the handover's 1.4e-6).
   const double t_end = 5000.0;
-  const double steady = (std::exp(std::complex<double>(0.0, 1e-3 * t_end)) / std::complex<double>(160.0 - 1e-6, 8e-3)).real();
-  const auto run = [&](StepperKind kind, bool handover, double fast_forcing) {
-    long calls = 0;
-    IntegratorSettings s;
-    s.stepper = kind;
-    s.rtol = s.atol = 1e-6;
-    s.handover = handover;
-    WorkCounters work;
-    StiffMode mode{&calls};
-    mode.fast_forcing = fast_forcing;
-    const State x = integrate_observed(mode, State::Zero(2), 0.0, t_end, t_end, s,
-                                       [](double, const State&) { return true; }, &work);
-    return std::pair{work, x[0]};
-  };
-  const auto [lsrk134, lsrk134_end] = run(StepperKind::lsrk134, false, 1.0);
-  const auto [dopri5, dopri5_end] = run(StepperKind::dopri5, false, 1.0);
-  const auto [both, both_end] = run(StepperKind::lsrk134, true, 1.0);
-  INFO("lsrk134 " << to_string(lsrk134) << "; dopri5 " << to_string(dopri5) << "; handover " << to_string(both)
-                  << "; u(t_end) " << lsrk134_end << ", " << dopri5_end << ", " << both_end << "; steady " << steady);
-  CHECK(both.rhs_calls < lsrk134.rhs_calls);
-  CHECK(both.rhs_calls < dopri5.rhs_calls);
-  // Handed over both ways: fewer calls a step than lsrk134 alone, more than dopri5 alone.
-  CHECK(both.rhs_calls < 12 * both.accepted_steps);
-  CHECK(both.rhs_calls > 7 * both.accepted_steps);
-  CHECK_THAT(both_end, Catch::Matchers::WithinAbs(steady, 1e-7));
-  // Held by stability from the start (F = 0): lsrk134 throughout but for the first steps,
-  // which grow from initial_step below dopri5's cap.
-  const auto [slow, slow_end] = run(StepperKind::lsrk134, false, 0.0);
-  const auto [slow_both, slow_both_end] = run(StepperKind::lsrk134, true, 0.0);
-  INFO("slow: lsrk134 " << to_string(slow) << "; handover " << to_string(slow_both));
-  CHECK(slow_both.rhs_calls < 1.01 * slow.rhs_calls);
-  CHECK_THAT(slow_both_end, Catch::Matchers::WithinAbs(steady, 1e-7));
+  const auto lsrk134 = run_mode(stepper(StepperKind::lsrk134, false), 1.0, t_end);
+  const auto dopri5 = run_mode(stepper(StepperKind::dopri5, false), 1.0, t_end);
+  const auto both = run_mode(stepper(StepperKind::lsrk134, true), 1.0, t_end);
+  INFO("lsrk134 " << to_string(lsrk134.work) << "; dopri5 " << to_string(dopri5.work) << "; handover "
+                  << to_string(both.work) << "; dense output error " << both.dense_error << " (lsrk134 alone "
+                  << lsrk134.dense_error << ", dopri5 alone " << dopri5.dense_error << ")");
+  CHECK(both.work.rhs_calls == both.calls);  // every call counted once across the handovers
+  CHECK(both.work.rhs_calls < lsrk134.work.rhs_calls);
+  CHECK(both.work.rhs_calls < dopri5.work.rhs_calls);
+  // Handed over both ways: the calls a step lie between dopri5's 6 (plus its rejections,
+  // 3% of its steps here) and lsrk134's 13; one way only would give about 6 or 13 (measured:
+  // 8.6). 7 and 12 leave room for the handovers' fresh starts and the rejected trials.
+  CHECK(both.work.rhs_calls < 12 * both.work.accepted_steps);
+  CHECK(both.work.rhs_calls > 7 * both.work.accepted_steps);
+  CHECK_THAT(both.end, Catch::Matchers::WithinAbs(forced_response(StiffMode{nullptr, 1.0, 1.0}, t_end), 1e-7));
+  CHECK(both.dense_error <= std::max(lsrk134.dense_error, dopri5.dense_error));
+  // Held by stability from the start (F = 0): lsrk134 throughout but for the first few steps,
+  // which grow from initial_step below dopri5's cap, a round trip of a few dozen calls (measured:
+  // 240 fewer than lsrk134 alone, dopri5's steps being the cheaper ones there). A bound of ten
+  // lsrk134 steps above lsrk134 alone: a handover back and forth every 100 s would cost thousands.
+  const auto slow = run_mode(stepper(StepperKind::lsrk134, false), 0.0, t_end);
+  const auto slow_both = run_mode(stepper(StepperKind::lsrk134, true), 0.0, t_end);
+  INFO("slow: lsrk134 " << to_string(slow.work) << ", dense output error " << slow.dense_error << "; handover "
+                         << to_string(slow_both.work) << ", " << slow_both.dense_error);
+  CHECK(slow_both.work.rhs_calls < slow.work.rhs_calls + 130);
+  CHECK(slow_both.dense_error < 1.1 * slow.dense_error);  // lsrk134's interpolant on the same capped steps
 }
 
-TEST_CASE("handover without a declared spectrum is dopri5 after the first step; other steppers ignore it",
+TEST_CASE("handover is dopri5's run where lsrk134 cannot pay: no spectrum, no cap, a low max_step",
           "[integrator][stability][handover]") {
-  // dopri5 has no cap on a system that declares no spectrum, so it never sits at it.
+  // dopri5 without a cap never sits at it (a system that declares no spectrum, or the limit
+  // off); with max_step = 0.3 s lsrk134 may not step the 13/6 × 0.243 = 0.53 s where it would
+  // pay. Each is dopri5's run after lsrk134's first step: dopri5's calls alone within that
+  // step's 13 and the fresh start's 1 (and the rejections their different first steps cause,
+  // a few more: 2% of the calls is the bound).
   long calls = 0;
   const UndeclaredMode plain{StiffMode{&calls}};
-  IntegratorSettings s;
-  s.rtol = s.atol = 1e-6;
-  WorkCounters dopri5, both;
   const auto ignore = [](double, const State&) { return true; };
-  integrate_observed(plain, State::Zero(2), 0.0, 200.0, 200.0, s, ignore, &dopri5);
-  s.stepper = StepperKind::lsrk134;
-  s.handover = true;
-  integrate_observed(plain, State::Zero(2), 0.0, 200.0, 200.0, s, ignore, &both);
-  INFO("dopri5 " << to_string(dopri5) << "; handover " << to_string(both));
-  CHECK(std::abs(both.rhs_calls - dopri5.rhs_calls) < 0.01 * dopri5.rhs_calls);
+  const auto rhs_calls = [&](const auto& system, IntegratorSettings s, double max_step) {
+    s.rtol = s.atol = 1e-6;
+    s.max_step = max_step;
+    WorkCounters w;
+    integrate_observed(system, State::Zero(2), 0.0, 200.0, 10.0, s, ignore, &w);
+    return w.rhs_calls;
+  };
+  IntegratorSettings off = stepper(StepperKind::lsrk134, true), dopri5_off = stepper(StepperKind::dopri5, false);
+  off.stability_limit = dopri5_off.stability_limit = false;
+  const StiffMode mode{&calls};
+  for (const auto& [what, with, alone] :
+       {std::tuple{"no spectrum", rhs_calls(plain, stepper(StepperKind::lsrk134, true), 0.0),
+                   rhs_calls(plain, stepper(StepperKind::dopri5, false), 0.0)},
+        {"stability_limit off", rhs_calls(mode, off, 0.0), rhs_calls(mode, dopri5_off, 0.0)},
+        {"max_step 0.3 s", rhs_calls(mode, stepper(StepperKind::lsrk134, true), 0.3),
+         rhs_calls(mode, stepper(StepperKind::dopri5, false), 0.3)}}) {
+    INFO(what << ": handover " << with << " RHS calls, dopri5 alone " << alone);
+    CHECK(std::abs(with - alone) < 0.02 * alone);
+  }
+}
+
+TEST_CASE("handover: a restart goes on with the stepper in use; other steppers ignore the key",
+          "[integrator][stability][handover]") {
+  // In the fast forcing's accuracy-held phase the run is dopri5's; a restart there (as every
+  // Lyapunov block does) keeps dopri5: its next step costs 1 + 6 calls (a fresh start, FSAL),
+  // lsrk134's would cost 1 + 12 + 1.
+  long calls = 0;
+  StiffMode mode{&calls};
+  mode.fast_forcing = 1.0;
+  IntegratorSettings s = stepper(StepperKind::lsrk134, true);
+  s.rtol = s.atol = 1e-6;
+  DenseIntegrator<StiffMode> integrator(mode, s);
+  integrator.initialize(State::Zero(2), 0.0);
+  while (integrator.current_time() < 100.0) integrator.step();
+  const State x = integrator.current_state();
+  integrator.restart(x, integrator.current_time());
+  const long before = calls;
+  integrator.step();
+  INFO("the step after the restart: " << calls - before << " RHS calls");
+  CHECK(calls - before < 13);
   // dopri5 and dop853 have no lsrk134 steps to hand over: the same steps with the key as without.
   for (const StepperKind kind : {StepperKind::dopri5, StepperKind::dop853}) {
-    WorkCounters with, without;
-    State ends[2];
-    s.stepper = kind;
-    for (const bool handover : {false, true}) {
-      s.handover = handover;
-      ends[handover] = integrate_observed(StiffMode{&calls}, State::Zero(2), 0.0, 200.0, 200.0, s, ignore,
-                                          handover ? &with : &without);
-    }
+    const auto with = run_mode(stepper(kind, true), 1.0, 500.0), without = run_mode(stepper(kind, false), 1.0, 500.0);
     INFO(to_string(kind));
-    CHECK(with.rhs_calls == without.rhs_calls);
-    CHECK(ends[1] == ends[0]);
+    CHECK(with.work.rhs_calls == without.work.rhs_calls);
+    CHECK(with.end == without.end);
   }
 }

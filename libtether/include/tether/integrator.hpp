@@ -622,14 +622,17 @@ struct CountingSystem {
 // hand over and run as without it). LSRK(13,4) pays 13 RHS calls a step for a
 // stability bound 3.4× dopri5's (6 calls a step, first same as last): it wins where stability
 // holds the step, and loses about 2× where accuracy holds it below dopri5's own cap (the
-// full model's slack episodes and fast tumbling: results/BENCHMARKS.md, "Handover"). Before
-// each step, lsrk134 whose next step is below dopri5's cap (stability_limited for dopri5)
-// gives way to dopri5 at that step; dopri5 whose step has sat at its cap for
-// handover_capped_steps accepted steps in a row gives way to lsrk134, at the step where the
-// two cost the same calls per second, 13/6 of that cap. Each handover starts the new
-// stepper afresh (one RHS call, an empty controller memory) within the same step budget;
-// initialize() and restart() start with lsrk134. Without a reference spectrum dopri5 has
-// no cap, so the run hands over at its first step and stays with dopri5.
+// full model's slack episodes and fast tumbling: results/BENCHMARKS.md, "Handover between
+// lsrk134 and dopri5"). Before each step, lsrk134 whose next step is below dopri5's cap (its
+// max_step from stability_limited) gives way to dopri5 at that step; dopri5 whose step has sat
+// at its cap for handover_capped_steps accepted steps in a row gives way to lsrk134, at the
+// step where the two cost the same calls per second, 13/6 of that cap. Between the cap and
+// 13/6 of it lsrk134 keeps the run: handing over there as well was measured no cheaper.
+// Where lsrk134 cannot reach 13/6 of dopri5's cap (its own max_step is lower: a user's
+// max_step), or dopri5 has no cap (no reference spectrum, as the reduced model, or
+// stability_limit off), the run is dopri5's from its second step on. Each handover starts the
+// new stepper afresh (one RHS call, an empty controller memory) within the same step budget;
+// initialize() starts with lsrk134, restart() and a state jump go on with the stepper in use.
 inline constexpr int handover_capped_steps = 3;
 inline constexpr double handover_break_even = 13.0 / 6.0;  // lsrk134's calls a step over dopri5's
 
@@ -640,7 +643,8 @@ class DenseIntegrator {
       : system_(system),
         settings_(stability_limited(system, settings)),
         handover_(settings.handover && settings.stepper == StepperKind::lsrk134),
-        dopri5_(handover_partner(system, settings)),
+        dopri5_(handover_ ? handover_partner(system, settings) : IntegratorSettings{}),
+        lsrk134_pays_(dopri5_.max_step > 0.0 && max_step_or_inf(settings_) >= handover_break_even * dopri5_.max_step),
         stepper_(detail::make_alternative<Steppers>(settings_)) {}
 
   // Starts afresh from (x, t): a new controller too, so that a restart steps exactly as a
@@ -649,17 +653,18 @@ class DenseIntegrator {
   void initialize(const State& x, double t) { start(x, t, settings_.initial_step); }
 
   // Continues from (x, t), a state changed between steps (renormalised tangent vectors): as
-  // initialize, but the first trial step is the one the controller last chose, so that a run
-  // restarted every block does not climb back up from settings.initial_step each time.
-  // A restart within the bracket of a pending jump, (lo, hi], applies the jump to x.
+  // initialize, but the first trial step is the one the controller last chose, and the
+  // stepper the one in use, so that a run restarted every block does not climb back up from
+  // settings.initial_step each time. A restart within the bracket of a pending jump, (lo, hi],
+  // applies the jump to x.
   void restart(const State& x, double t) {
     if constexpr (HasStateJumps<S>) {
       if (jump_pending_ && t > before_time_) {
-        start(jumped(x), t, last_step());
+        start(jumped(x), t, last_step(), running());
         return;
       }
     }
-    start(x, t, last_step());
+    start(x, t, last_step(), running());
   }
 
   // The steppers keep pointers to system_ and the counters (DOP853's dense output calls the
@@ -742,6 +747,10 @@ class DenseIntegrator {
     s.stepper = StepperKind::dopri5;
     return stability_limited(system, s);
   }
+  // The settings of the stepper in use: dopri5_ after a handover to dopri5, else settings_.
+  const IntegratorSettings& running() const {
+    return handover_ && std::holds_alternative<DenseDopri5>(stepper_) ? dopri5_ : settings_;
+  }
   // `with`: settings_, or dopri5_ for a handover.
   void start(const State& x, double t, double first_step, const IntegratorSettings& with) {
     finished_ += stepper_work();  // the counts that the stepper about to be replaced kept
@@ -763,8 +772,8 @@ class DenseIntegrator {
   }
   // See the class comment, "Handover". The state is copied: the stepper that holds it goes.
   void hand_over() {
-    const double h = last_step(), cap = dopri5_.max_step;  // 0 (unbounded): never capped
-    const bool capped = cap > 0.0 && h >= cap;
+    const double h = last_step(), cap = dopri5_.max_step;
+    const bool capped = lsrk134_pays_ && h >= cap;
     if (std::holds_alternative<DenseLsrk134>(stepper_)) {
       if (!capped) resume(State(current_state()), current_time_, h, dopri5_);
     } else if (!capped) {
@@ -806,7 +815,7 @@ class DenseIntegrator {
   // the same step budget and stall count.
   void continue_after_jump() {
     if (!jump_pending_) return;
-    resume(jumped(event_state_), event_time_, last_step(), settings_);
+    resume(jumped(event_state_), event_time_, last_step(), running());
   }
   WorkCounters stepper_work() const {
     return std::visit(
@@ -826,13 +835,14 @@ class DenseIntegrator {
   IntegratorSettings settings_;
   bool handover_;              // settings.handover, and the stepper is lsrk134
   IntegratorSettings dopri5_;  // the handover's partner: settings_ for dopri5, its own cap
+  bool lsrk134_pays_;          // dopri5 has a cap, and lsrk134 may step 13/6 of it
   Steppers stepper_;
   double previous_time_ = 0.0, current_time_ = 0.0;
   long steps_ = 0;
   long stalled_steps_ = 0;  // accepted steps in a row that did not move t
   int capped_steps_ = 0;    // dopri5's accepted steps in a row at its cap (handover)
   std::int64_t rhs_calls_ = 0, accepted_steps_ = 0;
-  WorkCounters finished_;  // of the steppers replaced by initialize()
+  WorkCounters finished_;  // of the steppers replaced (initialize, restart, a jump, a handover)
   // State jumps (HasStateJumps only): the sides at the step's start, and a pending jump's
   // bracket (before_ at before_time_, event_state_ at event_time_).
   std::vector<bool> sides_;
